@@ -167,9 +167,8 @@ inline void prepare(dem::System& sys, const StepSettings& s, bool total_law, int
     // L = J omega with J in global axes (principal body inertia rotated by the orientation).
     if (rot_free) {
       const Eigen::Matrix3d R = sys.disc().particles.q0[static_cast<std::size_t>(p)].toRotationMatrix();
-      const Eigen::Matrix3d J = R * sys.inertia.col(p).asDiagonal() * R.transpose();
+      const Eigen::Matrix3d J = R * sys.inertia().col(p).asDiagonal() * R.transpose();
       sys.L.col(p) = J * (kSpin * w);
-      sys.omega.col(p) = kSpin * w;
     }
   }
 }

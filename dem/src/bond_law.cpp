@@ -55,27 +55,24 @@ inline double extension(const Eigen::Vector3d& d0, const Eigen::Vector3d& du, do
 /// relative rotation th = log(F_A^T F_B) (components in F_A = in F_m), with the mean rotation r (up to a
 /// positive factor, sr = 2/|r|^2).
 struct TotalKinematics {
-  Eigen::Vector3d d, du, n;
+  Eigen::Vector3d d, d0, du, n;
   double len;
   Eigen::Vector3d dl, th;
   Quat r;
   double sr;
 };
 
-inline TotalKinematics total_kinematics(const BondSet& bonds, const Eigen::Matrix3Xd& u,
+inline TotalKinematics total_kinematics(const BondSet& bonds, const Eigen::Matrix3Xd& x0, const Eigen::Matrix3Xd& u,
                                         const std::vector<Eigen::Quaterniond>& q, Eigen::Index b) {
   TotalKinematics k;
   const int ia = bonds.ends(0, b), ib = bonds.ends(1, b);
-  // Bond vector from the reference vector plus the relative displacement: no round-off of absolute
-  // coordinates (a structure far from the origin would otherwise carry ulp(|x|) K force noise).
-  k.du = u.col(ib) - u.col(ia);
-  k.d = bonds.d0.col(b) + k.du;
+  k.d = bond_vector(bonds, x0, u, b, &k.d0, &k.du);
   k.len = k.d.norm();
   k.n = k.d * (1.0 / k.len);
   // The bond frame carried by particle p is R_p E0 (R_p = q[p], its rotation since t = 0; each body frame's
   // reference bond frame is constant). Relative rotation F_A^T F_B = E0^T R_A^T R_B E0: its log has components
   // E0^T rotvec(q_A^* q_B). Mean frame F_m = R(r) E0, r the geodesic mean of q_A, q_B.
-  const Quat e0 = quat(bonds.frame0_q[static_cast<std::size_t>(b)]);  // E0 (unit)
+  const Quat e0 = quat(bonds.frame0_q(b));  // E0 (unit)
   const Quat qa = quat(q[static_cast<std::size_t>(ia)]), qb = quat(q[static_cast<std::size_t>(ib)]);
   k.th = rotate(conj(e0), 2.0, log_unit(mul(conj(qa), qb)));
   k.r = geodesic_mean(qa, qb);
@@ -114,13 +111,11 @@ Eigen::Quaterniond quaternion_exp(const Eigen::Vector3d& theta) {
   return Eigen::Quaterniond(std::cos(0.5 * a), s * theta.x(), s * theta.y(), s * theta.z());
 }
 
-void BondState::reset(const BondSet& bonds, bool incremental, bool total_dashpots) {
+void BondState::reset(const BondSet& bonds, const Eigen::Matrix3Xd& x0, bool total_dashpots) {
   const auto n = static_cast<Eigen::Index>(bonds.n_bonds());
-  d_old = bonds.d0;
-  const Eigen::Index ni = incremental ? n : 0;
-  shear.setZero(3, ni);
-  bending.setZero(3, ni);
-  twist.setZero(ni);
+  d_old.resize(3, n);
+  const Eigen::Matrix3Xd u0 = Eigen::Matrix3Xd::Zero(3, x0.cols());
+  for (Eigen::Index b = 0; b < n; ++b) d_old.col(b) = bond_vector(bonds, x0, u0, b);
   def_old.setZero(6, total_dashpots ? n : 0);
 }
 
@@ -132,16 +127,14 @@ void BondLoads::resize(std::size_t n_bonds, bool dashpots) {
   md_b.setZero(3, dashpots ? n : 0);
 }
 
-void incremental_bond_loads(const BondSet& bonds, const Eigen::Matrix3Xd& u,
+void incremental_bond_loads(const BondSet& bonds, const Eigen::Matrix3Xd& x0, const Eigen::Matrix3Xd& u,
                             const std::vector<Eigen::Quaterniond>& dq, double beta_over_dt, BondState& state,
                             BondLoads& out, std::size_t begin, std::size_t end) {
   for (std::size_t bs = begin; bs < end; ++bs) {
     const auto b = static_cast<Eigen::Index>(bs);
     const int ia = bonds.ends(0, b), ib = bonds.ends(1, b);
-    // Bond vector from the reference vector plus the relative displacement: no round-off of absolute
-    // coordinates (a structure far from the origin would otherwise carry ulp(|x|) K force noise).
-    const Eigen::Vector3d du = u.col(ib) - u.col(ia);
-    const Eigen::Vector3d d = bonds.d0.col(b) + du;
+    Eigen::Vector3d d0, du;
+    const Eigen::Vector3d d = bond_vector(bonds, x0, u, b, &d0, &du);
     const double len = d.norm();
     const Eigen::Vector3d n = d * (1.0 / len);  // one division, not three
     const Eigen::Vector3d d_old = state.d_old.col(b);
@@ -172,50 +165,48 @@ void incremental_bond_loads(const BondSet& bonds, const Eigen::Matrix3Xd& u,
 
     const double Kn = bonds.k_axial(b), Ks = bonds.k_shear_y(b);
     const double kt = bonds.k_twist(b), kb = bonds.k_bend_y(b);
-    Eigen::Vector3d fs = rotate(T, sT, state.shear.col(b));
+    // The stored spring loads of the last evaluation: their parts normal to n_old are the stored shear and
+    // bending moment, m . n_old the twisting moment. T takes n_old to n, so the transported force's axial
+    // part (the old -N n_old) is removed with the normal projection.
+    const Eigen::Vector3d f_old = out.f_b.col(b), m_old = out.m_b.col(b);
+    Eigen::Vector3d fs = rotate(T, sT, f_old);
     fs -= n.dot(fs) * n;
     fs -= Ks * ds;                                    // (D7) dF_s = -K_s V_s dt
-    Eigen::Vector3d mb = rotate(T, sT, state.bending.col(b));
+    Eigen::Vector3d mb = rotate(T, sT, m_old);
     mb -= n.dot(mb) * n;
     mb -= kb * dbend;                                 // (D7) dM_b = -k_b dw_s dt (bending: EI/L0)
-    const double mt = state.twist(b) - kt * dtw;      // (D7) dM_t = -k_t (dw.n) dt (twist: GJ/L0)
+    const double mt = m_old.dot(n_old) - kt * dtw;    // (D7) dM_t = -k_t (dw.n) dt (twist: GJ/L0)
     // Axial tension from the length (exact integral of dF_n = -K_n (V.n) dt n).
-    const double N = Kn * extension(bonds.d0.col(b), du, len, bonds.L0(b));
+    const double N = Kn * extension(d0, du, len, bonds.L0(b));
 
-    Eigen::Vector3d f = -N * n + fs;                  // spring force on B
-    Eigen::Vector3d m = mt * n + mb;                  // spring couple on B, at C
+    out.f_b.col(b) = -N * n + fs;                     // spring force on B
+    out.m_b.col(b) = mt * n + mb;                     // spring couple on B, at C
     if (beta_over_dt > 0) {
       // (D12) dashpots beta K on all four modes, with the bond's own rates (increments / dt).
-      const Eigen::Vector3d fd = -beta_over_dt * (Kn * (len - len_old) * n + Ks * ds);
-      const Eigen::Vector3d md = -beta_over_dt * (kt * dtw * n + kb * dbend);
-      f += fd;
-      m += md;
-      out.fd_b.col(b) = fd;
-      out.md_b.col(b) = md;
+      out.fd_b.col(b) = -beta_over_dt * (Kn * (len - len_old) * n + Ks * ds);
+      out.md_b.col(b) = -beta_over_dt * (kt * dtw * n + kb * dbend);
     }
-    out.f_b.col(b) = f;
-    out.m_b.col(b) = m;
-
     state.d_old.col(b) = d;
-    state.shear.col(b) = fs;
-    state.bending.col(b) = mb;
-    state.twist(b) = mt;
   }
 }
 
-void total_bond_loads(const BondSet& bonds, const Eigen::Matrix3Xd& u, const std::vector<Eigen::Quaterniond>& q,
-                      double beta_over_dt, BondState& state, BondLoads& out, std::size_t begin,
-                      std::size_t end) {
+void total_bond_loads(const BondSet& bonds, const Eigen::Matrix3Xd& x0, const Eigen::Matrix3Xd& u,
+                      const std::vector<Eigen::Quaterniond>& q, double beta_over_dt, BondState& state,
+                      BondLoads& out, std::size_t begin, std::size_t end) {
   for (std::size_t bs = begin; bs < end; ++bs) {
     const auto b = static_cast<Eigen::Index>(bs);
-    const TotalKinematics k = total_kinematics(bonds, u, q, b);
+    const TotalKinematics k = total_kinematics(bonds, x0, u, q, b);
     const double Kn = bonds.k_axial(b), Ksy = bonds.k_shear_y(b), Ksz = bonds.k_shear_z(b);
     const double kt = bonds.k_twist(b), kby = bonds.k_bend_y(b), kbz = bonds.k_bend_z(b);
+    const Eigen::Matrix3d E0 = bonds.frame0(b);
 
     // (D10) axial tension, shears (deflection along y, z) and twist / bending moments, spring parts.
-    double N = Kn * extension(bonds.d0.col(b), k.du, k.len, bonds.L0(b));
-    double Fy = -Ksy * k.dl.y(), Fz = -Ksz * k.dl.z();
-    double Mx = -kt * k.th.x(), My = -kby * k.th.y(), Mz = -kbz * k.th.z();
+    const double N = Kn * extension(k.d0, k.du, k.len, bonds.L0(b));
+    const double Fy = -Ksy * k.dl.y(), Fz = -Ksz * k.dl.z();
+    const double Mx = -kt * k.th.x(), My = -kby * k.th.y(), Mz = -kbz * k.th.z();
+    // Global force and couple on B: F_m (0, Fy, Fz) and F_m (Mx, My, Mz), F_m = R(r) E0.
+    out.f_b.col(b) = -N * k.n + rotate(k.r, k.sr, Fy * E0.col(1) + Fz * E0.col(2));
+    out.m_b.col(b) = rotate(k.r, k.sr, Mx * E0.col(0) + My * E0.col(1) + Mz * E0.col(2));
     if (beta_over_dt > 0) {
       // (D12) dashpots beta K on the bond's own deformation rates.
       Eigen::Matrix<double, 6, 1> def;
@@ -225,39 +216,32 @@ void total_bond_loads(const BondSet& bonds, const Eigen::Matrix3Xd& u, const std
       const double Nd = Kn * rate(0);
       const double Fyd = -Ksy * rate(1), Fzd = -Ksz * rate(2);
       const double Mxd = -kt * rate(3), Myd = -kby * rate(4), Mzd = -kbz * rate(5);
-      const Eigen::Matrix3d E0 = bonds.frame0(b);
-      const Eigen::Vector3d fd = -Nd * k.n + rotate(k.r, k.sr, Fyd * E0.col(1) + Fzd * E0.col(2));
-      const Eigen::Vector3d md = rotate(k.r, k.sr, Mxd * E0.col(0) + Myd * E0.col(1) + Mzd * E0.col(2));
-      out.fd_b.col(b) = fd;
-      out.md_b.col(b) = md;
-      N += Nd;
-      Fy += Fyd;
-      Fz += Fzd;
-      Mx += Mxd;
-      My += Myd;
-      Mz += Mzd;
+      out.fd_b.col(b) = -Nd * k.n + rotate(k.r, k.sr, Fyd * E0.col(1) + Fzd * E0.col(2));
+      out.md_b.col(b) = rotate(k.r, k.sr, Mxd * E0.col(0) + Myd * E0.col(1) + Mzd * E0.col(2));
     }
-    // Global force and couple on B: F_m (0, Fy, Fz) and F_m (Mx, My, Mz), F_m = R(r) E0.
-    const Eigen::Matrix3d E0 = bonds.frame0(b);
-    out.f_b.col(b) = -N * k.n + rotate(k.r, k.sr, Fy * E0.col(1) + Fz * E0.col(2));
-    out.m_b.col(b) = rotate(k.r, k.sr, Mx * E0.col(0) + My * E0.col(1) + Mz * E0.col(2));
     state.d_old.col(b) = k.d;
   }
 }
 
-Eigen::Matrix<double, 6, 1> bond_resultants(const BondSet& bonds, const BondState& state, const Eigen::Matrix3Xd& u,
-                                            const std::vector<Eigen::Quaterniond>& q, bool total, std::size_t bs) {
+Eigen::Matrix<double, 6, 1> bond_resultants(const BondSet& bonds, const Eigen::Matrix3Xd& x0, const BondState& state,
+                                            const BondLoads& loads, const Eigen::Matrix3Xd& u, const std::vector<Eigen::Quaterniond>& q,
+                                            bool total, std::size_t bs) {
   const auto b = static_cast<Eigen::Index>(bs);
   Eigen::Matrix<double, 6, 1> r;
   if (total) {
-    const TotalKinematics k = total_kinematics(bonds, u, q, b);
-    r << bonds.k_axial(b) * extension(bonds.d0.col(b), k.du, k.len, bonds.L0(b)), -bonds.k_shear_y(b) * k.dl.y(),
+    const TotalKinematics k = total_kinematics(bonds, x0, u, q, b);
+    r << bonds.k_axial(b) * extension(k.d0, k.du, k.len, bonds.L0(b)), -bonds.k_shear_y(b) * k.dl.y(),
         -bonds.k_shear_z(b) * k.dl.z(), -bonds.k_twist(b) * k.th.x(), -bonds.k_bend_y(b) * k.th.y(),
         -bonds.k_bend_z(b) * k.th.z();
   } else {
-    const Eigen::Vector3d d = state.d_old.col(b), du = d - bonds.d0.col(b);
-    r << bonds.k_axial(b) * extension(bonds.d0.col(b), du, d.norm(), bonds.L0(b)), state.shear.col(b).norm(), 0.0,
-        state.twist(b), state.bending.col(b).norm(), 0.0;
+    // The spring loads of the last evaluation, split along and normal to the bond vector of that evaluation.
+    const int ia = bonds.ends(0, b), ib = bonds.ends(1, b);
+    const Eigen::Vector3d d0 = x0.col(ib) - x0.col(ia), d = state.d_old.col(b), du = d - d0;
+    const double len = d.norm();
+    const Eigen::Vector3d n = d / len, f = loads.f_b.col(b), m = loads.m_b.col(b);
+    const double mt = m.dot(n);
+    r << bonds.k_axial(b) * extension(d0, du, len, bonds.L0(b)), (f - f.dot(n) * n).norm(), 0.0, mt,
+        (m - mt * n).norm(), 0.0;
   }
   return r;
 }

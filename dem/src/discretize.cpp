@@ -111,11 +111,10 @@ Discretization discretize(const model::Model& model) {
   auto& B = out.bonds;
   const auto nbi = static_cast<Eigen::Index>(nbt);
   B.ends.resize(2, nbi);
-  B.d0.resize(3, nbi);
   B.type.resize(nbt);
-  B.frame0_q.resize(nbt);
-  // Bond types: same section, material and length to 1e-12 (the chain points of a member carry round-off).
-  std::map<std::tuple<int, int, long long>, int> type_of;
+  // Bond types: same section, material, length and frame to 1e-12 (the chain points of a member carry
+  // round-off); the bonds of a type share its first bond's frame.
+  std::map<std::array<long long, 7>, int> type_of;
   B.member.resize(nbt);
   std::vector<double> mass(np, 0.0);
   std::vector<Eigen::Matrix3d> J(np, Eigen::Matrix3d::Zero());
@@ -128,10 +127,16 @@ Discretization discretize(const model::Model& model) {
     const double L0_bond = (xs[bt.b] - xs[bt.a]).norm();  // real centre distance, never a sum of radii
     B.ends(0, b) = bt.a;
     B.ends(1, b) = bt.b;
-    B.d0.col(b) = xs[bt.b] - xs[bt.a];
     B.member[bi] = bt.member;
-    B.frame0_q[bi] = Eigen::Quaterniond(bt.frame).normalized();
-    const auto key = std::make_tuple(mem.section, mem.material, std::llround(std::log(L0_bond) * 1e12));
+    Eigen::Quaterniond frame_q = Eigen::Quaterniond(bt.frame).normalized();
+    if (frame_q.w() < 0) frame_q.coeffs() = -frame_q.coeffs();  // one of q, -q for the key
+    const std::array<long long, 7> key = {mem.section,
+                                          mem.material,
+                                          std::llround(std::log(L0_bond) * 1e12),
+                                          std::llround(frame_q.w() * 1e12),
+                                          std::llround(frame_q.x() * 1e12),
+                                          std::llround(frame_q.y() * 1e12),
+                                          std::llround(frame_q.z() * 1e12)};
     auto it = type_of.find(key);
     if (it == type_of.end()) {
       const double L0 = L0_bond;
@@ -150,6 +155,7 @@ Discretization discretize(const model::Model& model) {
       t.k_twist = mat.G * sec.J / L0;    // (D10), eq. (22b)
       t.k_bend_y = mat.E * sec.Iy / L0;  // (D10), eq. (20)
       t.k_bend_z = mat.E * sec.Iz / L0;  // (D10), eq. (20)
+      t.frame0_q = frame_q;
       it = type_of.emplace(key, static_cast<int>(B.types.size())).first;
       B.types.push_back(t);
     }

@@ -118,7 +118,7 @@ class Outputs {
     Eigen::VectorXd axial(nb), shear(nb), bend(nb), twist(nb);
     for (Eigen::Index b = 0; b < nb; ++b) {
       const Eigen::Matrix<double, 6, 1> r =
-          bond_resultants(disc_.bonds, s.bond_state, s.u, s.q, s.total_law, static_cast<std::size_t>(b));
+          bond_resultants(disc_.bonds, P.x0, s.bond_state, s.bond_loads, s.u, s.q, s.total_law, static_cast<std::size_t>(b));
       axial(b) = r(0);
       shear(b) = std::hypot(r(1), r(2));
       twist(b) = r(3);
@@ -178,14 +178,17 @@ void run_static(const model::Model& model, const Discretization& disc, System& s
     // Equilibrium does not depend on mass: every particle gets the mass and isotropic inertia that give it
     // the same local stable step dt = 1 (Gershgorin, D13).
     const Eigen::Matrix2Xd rows = stiffness_row_sums(disc);
+    Eigen::VectorXd mass(np);
+    Eigen::Matrix3Xd inertia(3, np);
     for (Eigen::Index p = 0; p < np; ++p) {
-      sys.mass(p) = std::max(kMassScale * rows(0, p), 1e-300);
-      sys.inertia.col(p).setConstant(std::max(kMassScale * rows(1, p), 1e-300));
+      mass(p) = std::max(kMassScale * rows(0, p), 1e-300);
+      inertia.col(p).setConstant(std::max(kMassScale * rows(1, p), 1e-300));
     }
+    sys.set_masses(std::move(mass), std::move(inertia));
     sys.dt = 1.0;
   } else {
     check_masses(model, disc);
-    const StableStep st = stable_step(disc, {&sys.mass, &sys.inertia, &disc.particles.q0}, 0, 0);
+    const StableStep st = stable_step(disc, {&sys.mass(), &sys.inertia(), &disc.particles.q0}, 0, 0);
     sys.dt = A.dem.dt_safety * st.dt_undamped;
   }
   summary["dt"] = sys.dt;
@@ -200,7 +203,6 @@ void run_static(const model::Model& model, const Discretization& disc, System& s
     sys.set_static_loads(factor);
     sys.v.setZero();
     sys.L.setZero();
-    sys.omega.setZero();
     sys.f_int_old = sys.f_int;
     sys.t_int_old = sys.t_int;
     sys.u_start = sys.u;
@@ -245,7 +247,6 @@ void run_static(const model::Model& model, const Discretization& disc, System& s
     }
     sys.v.setZero();
     sys.L.setZero();
-    sys.omega.setZero();
     total_steps += steps;
     nlohmann::json lv{{"load_factor", factor}, {"residual", residual}, {"converged", converged}, {"steps", steps}};
     nlohmann::json st = nlohmann::json::object();
@@ -289,7 +290,7 @@ void run_dynamic(const model::Model& model, const Discretization& disc, System& 
   }
   sys.mass_damping = alpha;
   sys.beta = beta;
-  StableStep st = stable_step(disc, {&sys.mass, &sys.inertia, &disc.particles.q0}, alpha, beta);
+  StableStep st = stable_step(disc, {&sys.mass(), &sys.inertia(), &disc.particles.q0}, alpha, beta);
   // (D13) which limit applies: explicit dashpots, dt <= (2/omega_max)(sqrt(1 + xi^2) - xi) with
   // xi = beta omega_max/2 + alpha/(2 omega_max); implicit stiffness dashpots (I1), only the lagged mass
   // damping remains: dt <= (2/omega_max)(sqrt(1 + xi_a^2) - xi_a), xi_a = alpha/(2 omega_max).
@@ -445,7 +446,7 @@ nlohmann::json run(const model::Model& model, const RunOptions& options) {
     if (is_static) {
       // The stable step of the real (unscaled) system, for the record.
       if (disc.particles.mass.minCoeff() > 0) {
-        const StableStep st = stable_step(disc, {&sys.mass, &sys.inertia, &disc.particles.q0}, 0, 0);
+        const StableStep st = stable_step(disc, {&sys.mass(), &sys.inertia(), &disc.particles.q0}, 0, 0);
         summary["dt_stable"] = st.dt;
         summary["dt_stable_undamped"] = st.dt_undamped;
         summary["omega_max"] = st.omega_max;

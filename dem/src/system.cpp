@@ -30,9 +30,6 @@ System::System(const model::Model& model, const Discretization& disc) : model_(m
   q.assign(P.n_particles(), Eigen::Quaterniond::Identity());
   dq.assign(P.n_particles(), Eigen::Quaterniond::Identity());
   L.setZero(3, np);
-  omega.setZero(3, np);
-  mass = P.mass;
-  inertia = P.inertia;
   sums_.setZero(9, (np + kSumBlock - 1) / kSumBlock);
   for (const auto& l : model.loads) {
     ParticleLoad pl;
@@ -53,22 +50,34 @@ System::System(const model::Model& model, const Discretization& disc) : model_(m
   prepare_bond_arrays();
 }
 
+void System::set_masses(Eigen::VectorXd m, Eigen::Matrix3Xd I) {
+  mass_ = std::move(m);
+  inertia_ = std::move(I);
+  if (implicit) implicit->factor(dt, beta, mass(), inertia(), q);
+}
+
+Eigen::Vector3d System::angular_velocity(Eigen::Index p) const {
+  const Eigen::Matrix3d R = (q[static_cast<std::size_t>(p)] * disc_.particles.q0[static_cast<std::size_t>(p)]).toRotationMatrix();
+  return inverse_inertia_times(R, inertia().col(p).cwiseInverse(), L.col(p));
+}
+
 void System::prepare_bond_arrays() {
   // The incremental law's history, or the total law's dashpot history, and the dashpot load parts only
-  // where the settings need them (memory per bond, issue 7).
+  // where the settings need them (memory per bond, issue 7). The rotation increments only where used.
   const bool dashpots = beta > 0;
+  if (total_law && !implicit && !dq.empty()) std::vector<Eigen::Quaterniond>().swap(dq);
   if (loads_ready_ && loads_total_ == total_law && loads_dashpots_ == dashpots) return;
   const auto& B = disc_.bonds;
   if (!loads_ready_ || loads_total_ != total_law) {
-    bond_state.reset(B, !total_law, total_law && dashpots);
-  } else if (total_law && dashpots && bond_state.def_old.cols() == 0) {
-    bond_state.def_old.setZero(6, static_cast<Eigen::Index>(B.n_bonds()));
-  }
-  if (!loads_ready_) {
-    bond_loads.resize(B.n_bonds(), dashpots);
-  } else if (dashpots != bond_loads.has_dashpots()) {
-    bond_loads.fd_b.setZero(3, dashpots ? static_cast<Eigen::Index>(B.n_bonds()) : 0);
-    bond_loads.md_b.setZero(3, dashpots ? static_cast<Eigen::Index>(B.n_bonds()) : 0);
+    bond_state.reset(B, disc_.particles.x0, total_law && dashpots);
+    bond_loads.resize(B.n_bonds(), dashpots);  // the incremental law's history too
+  } else {
+    if (total_law && dashpots && bond_state.def_old.cols() == 0)
+      bond_state.def_old.setZero(6, static_cast<Eigen::Index>(B.n_bonds()));
+    if (dashpots != bond_loads.has_dashpots()) {
+      bond_loads.fd_b.setZero(3, dashpots ? static_cast<Eigen::Index>(B.n_bonds()) : 0);
+      bond_loads.md_b.setZero(3, dashpots ? static_cast<Eigen::Index>(B.n_bonds()) : 0);
+    }
   }
   loads_ready_ = true;
   loads_total_ = total_law;
@@ -117,17 +126,18 @@ void System::evaluate_bonds() {
     const long chunk = (nb + nth - 1) / nth;
     const long b0 = std::min(nb, tid * chunk), b1 = std::min(nb, b0 + chunk);
     if (total_law)
-      total_bond_loads(disc_.bonds, u, q, bdt, bond_state, bond_loads, static_cast<std::size_t>(b0),
+      total_bond_loads(disc_.bonds, disc_.particles.x0, u, q, bdt, bond_state, bond_loads, static_cast<std::size_t>(b0),
                        static_cast<std::size_t>(b1));
     else
-      incremental_bond_loads(disc_.bonds, u, dq, bdt, bond_state, bond_loads, static_cast<std::size_t>(b0),
+      incremental_bond_loads(disc_.bonds, disc_.particles.x0, u, dq, bdt, bond_state, bond_loads, static_cast<std::size_t>(b0),
                              static_cast<std::size_t>(b1));
   }
 }
 
 void System::enable_implicit_damping() {
   implicit = std::make_unique<ImplicitDamping>(disc_);
-  implicit->factor(dt, beta, mass, inertia, q);
+  implicit->factor(dt, beta, mass(), inertia(), q);
+  if (dq.size() != q.size()) dq.assign(q.size(), Eigen::Quaterniond::Identity());
   gf_.setZero(6, u.cols());
   spin_.setZero(6, u.cols());
   gathered_.setZero(12, u.cols());
@@ -159,9 +169,14 @@ void System::gather(long pl, Eigen::Vector3d& fi, Eigen::Vector3d& ti, Eigen::Ve
   for (int k = P.adj_start[pl]; k < P.adj_start[pl + 1]; ++k) {
     const int b = P.adj_bond[k];
     const bool on_b = P.adj_side[k] != 0;
+    // The bond vector of the evaluation (not x0 + u: the fused pass has already drifted earlier blocks).
     const Eigen::Vector3d rb = -0.5 * bond_state.d_old.col(b);
     add_end(on_b, rb, bl.f_b.col(b), bl.m_b.col(b), fi, ti);
     if (dash) add_end(on_b, rb, bl.fd_b.col(b), bl.md_b.col(b), fd, td);
+  }
+  if (dash) {  // totals: spring + dashpot
+    fi += fd;
+    ti += td;
   }
 }
 
@@ -179,8 +194,8 @@ void System::kick_particle(long pl, double* sums) {
   } else {
     gather(pl, fi, ti, fd, td);
   }
-  const double m = mass(p);
-  const Eigen::Vector3d I = inertia.col(p);
+  const double m = mass()(p);
+  const Eigen::Vector3d I = inertia().col(p);
   const Eigen::Matrix3d R = (q[pl] * P.q0[pl]).toRotationMatrix();  // principal body axes -> global
   const Eigen::Vector3d v_old = v.col(p), L_old = L.col(p);
   const Eigen::Vector3d inv_I = I.cwiseInverse();
@@ -275,7 +290,6 @@ void System::kick_particle(long pl, double* sums) {
 
   v.col(p) = v_new;
   L.col(p) = L_new;
-  omega.col(p) = w_new;
 }
 
 void System::drift_block(long p0, long p1) {
@@ -288,34 +302,41 @@ void System::drift_block(long p0, long p1) {
   alignas(64) double Qw[kMax], Qv[3][kMax], pib[3][kMax], invI[3][kMax], A[kMax], SH[kMax], CH[kMax];
   int idx[kMax];
   int nr = 0;
+  const bool keep_dq = !dq.empty();
+  const Eigen::Matrix3Xd& inertia_p = inertia();
   for (long pl = p0; pl < p1; ++pl) {
     const auto p = static_cast<Eigen::Index>(pl);
     const auto& fx = P.fixed[static_cast<std::size_t>(pl)];
     // Translation, then the free rotor with L(n+1/2) (exact sub-flows, norm preserving).
     u.col(p) += h * v.col(p);
-    if (track_static) rot_acc.col(p) += h * omega.col(p);
+    const bool any_rot = fx[3] || fx[4] || fx[5];
+    // omega(n+1/2) = J(q(n))^-1 L(n+1/2), as the kick formed it (its restrained components are zero).
+    if (track_static || (any_rot && !(fx[3] && fx[4] && fx[5]))) {
+      const Eigen::Vector3d w = angular_velocity(p);
+      if (track_static) rot_acc.col(p) += h * w;
+      if (any_rot && !(fx[3] && fx[4] && fx[5]) && L.col(p).squaredNorm() != 0) {
+        // Partially restrained rotation: spin with the projected omega (restrained components exactly zero);
+        // the gyroscopic precession of the free rotor would re-introduce them. Few particles, first order in
+        // the gyroscopic term only.
+        const Eigen::Quaterniond q_old = q[pl];
+        const Eigen::Quaterniond qn = (quaternion_exp(h * w) * q_old).normalized();
+        q[pl] = qn;
+        if (keep_dq) dq[pl] = (qn * q_old.conjugate()).normalized();
+        continue;
+      }
+    }
     const Eigen::Vector3d Lp = L.col(p);
-    if ((fx[3] && fx[4] && fx[5]) || Lp.squaredNorm() == 0) {
-      dq[pl] = Eigen::Quaterniond::Identity();
+    if (any_rot || Lp.squaredNorm() == 0) {
+      if (keep_dq) dq[pl] = Eigen::Quaterniond::Identity();
       continue;
     }
-    const Eigen::Quaterniond q_old = q[pl];
-    if (fx[3] || fx[4] || fx[5]) {
-      // Partially restrained rotation: spin with the projected omega (restrained components exactly zero);
-      // the gyroscopic precession of the free rotor would re-introduce them. Few particles, first order in
-      // the gyroscopic term only.
-      const Eigen::Quaterniond qn = (quaternion_exp(h * omega.col(p)) * q_old).normalized();
-      q[pl] = qn;
-      dq[pl] = (qn * q_old.conjugate()).normalized();
-      continue;
-    }
-    const Eigen::Quaterniond Q = q_old * P.q0[pl];  // body orientation: principal axes -> global
+    const Eigen::Quaterniond Q = q[pl] * P.q0[pl];  // body orientation: principal axes -> global
     const Eigen::Vector3d pb = Q.conjugate() * Lp;  // body-frame angular momentum
     Qw[nr] = Q.w();
     for (int c = 0; c < 3; ++c) {
       Qv[c][nr] = Q.vec()(c);
       pib[c][nr] = pb(c);
-      invI[c][nr] = 1.0 / inertia(c, p);
+      invI[c][nr] = 1.0 / inertia_p(c, p);
     }
     idx[nr++] = static_cast<int>(pl);
   }
@@ -367,10 +388,8 @@ void System::drift_block(long p0, long p1) {
     // Q is normalised every step and q, dq are rebuilt from it: their own normalisation would only move
     // round-off (|q| - 1 stays ~1e-16 without it).
     const Eigen::Quaterniond qn = Q * P.q0[pl].conjugate();
-    dq[pl] = qn * q[pl].conjugate();
+    if (keep_dq) dq[pl] = qn * q[pl].conjugate();
     q[pl] = qn;
-    const Eigen::Vector3d wb(pib[0][r] * invI[0][r], pib[1][r] * invI[1][r], pib[2][r] * invI[2][r]);
-    omega.col(pl) = Q * wb;
   }
 }
 
@@ -381,7 +400,7 @@ StepSums System::pass(bool do_kick, bool do_drift) {
   if (do_kick && implicit) {
     // (I1): the total explicit force of every particle, then the implicit velocity increment.
     const double h = dt, c_damp = mass_damping;
-    if (implicit->needs_refactor(q)) implicit->factor(dt, beta, mass, inertia, q);
+    if (implicit->needs_refactor(q)) implicit->factor(dt, beta, mass(), inertia(), q);
 #pragma omp parallel for schedule(static) num_threads(nt)
     for (long pl = 0; pl < np; ++pl) {
       const auto p = static_cast<Eigen::Index>(pl);
@@ -392,14 +411,14 @@ StepSums System::pass(bool do_kick, bool do_drift) {
       Eigen::Vector3d fe = slot >= 0 ? Eigen::Vector3d(f_ext.col(slot)) : Eigen::Vector3d::Zero();
       if (ground_acc != 0) fe -= P.mass(p) * ground_acc * ground_direction;
       const Eigen::Vector3d te = slot >= 0 ? Eigen::Vector3d(t_ext.col(slot)) : Eigen::Vector3d::Zero();
-      gf_.col(p).head<3>() = fi + fe - c_damp * mass(p) * v.col(p);
+      gf_.col(p).head<3>() = fi + fe - c_damp * mass()(p) * v.col(p);
       gf_.col(p).tail<3>() = ti + te - c_damp * L.col(p);
       // The old velocities carried by the particle's last rotation increment (predictor of this step's):
       // the velocity change a rigid spin needs, which the dashpots must not see.
       const Eigen::Quaterniond Q = q[pl] * P.q0[pl];  // principal body axes -> global
-      const Eigen::Vector3d vp = v.col(p), w = omega.col(p);
-      spin_.col(p).head<3>() = (mass(p) / h) * (dq[pl] * vp - vp);
-      spin_.col(p).tail<3>() = Q * (Q.conjugate() * ((dq[pl] * w - w) * (1.0 / h))).cwiseProduct(inertia.col(p));
+      const Eigen::Vector3d vp = v.col(p), w = angular_velocity(p);
+      spin_.col(p).head<3>() = (mass()(p) / h) * (dq[pl] * vp - vp);
+      spin_.col(p).tail<3>() = Q * (Q.conjugate() * ((dq[pl] * w - w) * (1.0 / h))).cwiseProduct(inertia().col(p));
     }
     implicit->apply(gf_, spin_);
   }
@@ -436,13 +455,13 @@ StepSums System::advance() { return pass(true, true); }
 double System::strain_energy() const {
   double e = 0;
   for (std::size_t b = 0; b < disc_.bonds.n_bonds(); ++b)
-    e += bond_strain_energy(disc_.bonds, bond_resultants(disc_.bonds, bond_state, u, q, total_law, b), b);
+    e += bond_strain_energy(disc_.bonds, bond_resultants(disc_.bonds, disc_.particles.x0, bond_state, bond_loads, u, q, total_law, b), b);
   return e;
 }
 
 double System::kinetic_energy() const {
   double e = 0;
-  for (Eigen::Index p = 0; p < u.cols(); ++p) e += 0.5 * (mass(p) * v.col(p).squaredNorm() + L.col(p).dot(omega.col(p)));
+  for (Eigen::Index p = 0; p < u.cols(); ++p) e += 0.5 * (mass()(p) * v.col(p).squaredNorm() + L.col(p).dot(angular_velocity(p)));
   return e;
 }
 
@@ -463,14 +482,13 @@ std::size_t System::memory_bytes() const {
   std::size_t n = bytes_of(P.x0) + bytes_of(P.mass) + bytes_of(P.inertia) + bytes_of(P.q0) + bytes_of(P.fixed) +
                   bytes_of(P.node) + bytes_of(P.member) + bytes_of(P.adj_start) + bytes_of(P.adj_bond) +
                   bytes_of(P.adj_side);
-  n += bytes_of(B.ends) + bytes_of(B.d0) + bytes_of(B.type) + bytes_of(B.types) + bytes_of(B.frame0_q) +
-       bytes_of(B.member);
-  n += bytes_of(u) + bytes_of(v) + bytes_of(q) + bytes_of(dq) + bytes_of(L) + bytes_of(omega) + bytes_of(mass) +
-       bytes_of(inertia) + bytes_of(f_ext) + bytes_of(t_ext) + bytes_of(load_slot_) + bytes_of(f_int) + bytes_of(t_int) +
+  n += bytes_of(B.ends) + bytes_of(B.type) + bytes_of(B.types) + bytes_of(B.member);
+  n += bytes_of(u) + bytes_of(v) + bytes_of(q) + bytes_of(dq) + bytes_of(L) + bytes_of(mass_) +
+       bytes_of(inertia_) + bytes_of(f_ext) + bytes_of(t_ext) + bytes_of(load_slot_) + bytes_of(f_int) + bytes_of(t_int) +
        bytes_of(f_int_old) + bytes_of(t_int_old) + bytes_of(u_start) + bytes_of(rot_acc) + bytes_of(sums_) +
        bytes_of(gf_) + bytes_of(spin_) + bytes_of(gathered_);
   const auto& S = bond_state;
-  n += bytes_of(S.d_old) + bytes_of(S.shear) + bytes_of(S.bending) + bytes_of(S.twist) + bytes_of(S.def_old);
+  n += bytes_of(S.d_old) + bytes_of(S.def_old);
   const auto& O = bond_loads;
   n += bytes_of(O.f_b) + bytes_of(O.m_b) + bytes_of(O.fd_b) + bytes_of(O.md_b);
   return n;

@@ -134,13 +134,13 @@ Eigen::Matrix<double, 12, 1> bond_response(const Discretization& d, bool total, 
     q[e] = dq[e] * q[e];
   }
   BondState st;
-  st.reset(d.bonds);
+  st.reset(d.bonds, d.particles.x0);
   BondLoads out;
   out.resize(1);
   if (total)
-    memdem::dem::total_bond_loads(d.bonds, x, q, 0.0, st, out, 0, 1);
+    memdem::dem::total_bond_loads(d.bonds, d.particles.x0, x, q, 0.0, st, out, 0, 1);
   else
-    memdem::dem::incremental_bond_loads(d.bonds, x, dq, 0.0, st, out, 0, 1);
+    memdem::dem::incremental_bond_loads(d.bonds, d.particles.x0, x, dq, 0.0, st, out, 0, 1);
   Eigen::Matrix<double, 12, 1> g;
   g << -out.f_b.col(0), torque_a(out, st), out.f_b.col(0), torque_b(out, st);
   return g;
@@ -198,17 +198,17 @@ double rigid_motion_drift(bool total, double revolutions, int steps_per_rev) {
   Eigen::Matrix3Xd x = Eigen::Matrix3Xd::Zero(3, 2);
   std::vector<Eigen::Quaterniond> q(2, Eigen::Quaterniond::Identity()), dq(2, Eigen::Quaterniond::Identity());
   BondState st;
-  st.reset(d.bonds);
+  st.reset(d.bonds, d.particles.x0);
   BondLoads out;
   out.resize(1);
   auto eval = [&] {
     if (total)
-      memdem::dem::total_bond_loads(d.bonds, x, q, 0.0, st, out, 0, 1);
+      memdem::dem::total_bond_loads(d.bonds, d.particles.x0, x, q, 0.0, st, out, 0, 1);
     else
-      memdem::dem::incremental_bond_loads(d.bonds, x, dq, 0.0, st, out, 0, 1);
+      memdem::dem::incremental_bond_loads(d.bonds, d.particles.x0, x, dq, 0.0, st, out, 0, 1);
   };
   // Pre-load: a finite deformation step.
-  const Eigen::Vector3d L0v = d.bonds.d0.col(0);
+  const Eigen::Vector3d L0v = d.particles.x0.col(1) - d.particles.x0.col(0);
   x.col(1) += 1e-4 * L0v + Eigen::Vector3d(2e-4, -1e-4, 3e-4);
   dq[0] = memdem::dem::quaternion_exp(Eigen::Vector3d(1e-3, -2e-3, 0.5e-3));
   dq[1] = memdem::dem::quaternion_exp(Eigen::Vector3d(-2e-3, 1e-3, 3e-3));
@@ -264,8 +264,8 @@ void check_swap(bool total) {
   std::vector<Eigen::Quaterniond> q(2, Eigen::Quaterniond::Identity()), qs = q;
   std::vector<Eigen::Quaterniond> dq(2), dqs(2);
   BondState st, sts;
-  st.reset(d.bonds);
-  sts.reset(ds.bonds);
+  st.reset(d.bonds, d.particles.x0);
+  sts.reset(ds.bonds, ds.particles.x0);
   BondLoads o, os;
   o.resize(1);
   os.resize(1);
@@ -282,11 +282,11 @@ void check_swap(bool total) {
       qs[1 - e] = r * qs[1 - e];
     }
     if (total) {
-      memdem::dem::total_bond_loads(d.bonds, x, q, 0.0, st, o, 0, 1);
-      memdem::dem::total_bond_loads(ds.bonds, xs, qs, 0.0, sts, os, 0, 1);
+      memdem::dem::total_bond_loads(d.bonds, d.particles.x0, x, q, 0.0, st, o, 0, 1);
+      memdem::dem::total_bond_loads(ds.bonds, ds.particles.x0, xs, qs, 0.0, sts, os, 0, 1);
     } else {
-      memdem::dem::incremental_bond_loads(d.bonds, x, dq, 0.0, st, o, 0, 1);
-      memdem::dem::incremental_bond_loads(ds.bonds, xs, dqs, 0.0, sts, os, 0, 1);
+      memdem::dem::incremental_bond_loads(d.bonds, d.particles.x0, x, dq, 0.0, st, o, 0, 1);
+      memdem::dem::incremental_bond_loads(ds.bonds, ds.particles.x0, xs, dqs, 0.0, sts, os, 0, 1);
     }
     const double fs = o.f_b.col(0).norm(), ts = std::max(torque_a(o, st).norm(), torque_b(o, st).norm());
     EXPECT_LT((os.f_b.col(0) + o.f_b.col(0)).norm(), kSwapTolerance * fs) << "step " << k;

@@ -144,10 +144,11 @@ TEST(DemSystem, PartialRotationSupportZeroesOnlyTheRestrainedSpin) {
   s.dt = 0.5 * st.dt;
   run_steps(s, 50);
   const int p = m.supports[0].node;
-  // Restrained global component: zero up to the round-off of the constraint solve.
-  EXPECT_LT(std::abs(s.omega(2, p)), 1e-12 * s.omega.col(p).norm());
-  EXPECT_GT(std::abs(s.omega(0, p)), 0.0);
-  EXPECT_GT(std::abs(s.omega(1, p)), 0.0);
+  // Restrained global component of the last step's rotation: zero up to the round-off of the constraint solve.
+  const Eigen::Vector3d w = memdem::dem::rotation_vector(s.dq[static_cast<std::size_t>(p)]);
+  EXPECT_LT(std::abs(w(2)), 1e-12 * w.norm());
+  EXPECT_GT(std::abs(w(0)), 0.0);
+  EXPECT_GT(std::abs(w(1)), 0.0);
   EXPECT_EQ(s.u.col(p).norm(), 0.0);
 }
 
@@ -167,4 +168,35 @@ TEST(DemStableStep, LanczosWithoutStoredBasisAgreesWithFullReorthogonalisation) 
   constexpr double kLanczosAgreement = 1e-4;
   EXPECT_NEAR(plain.omega_max, full.omega_max, kLanczosAgreement * full.omega_max);
   EXPECT_LE(plain.omega_max, full.omega_gershgorin);
+}
+
+TEST(DemSystem, FusedKickDriftPassEqualsKickThenDrift) {
+  // advance() kicks and drifts one block of 256 particles after the other: nothing a later block's kick
+  // reads may have been moved by an earlier block's drift. The frame's joint particles (numbered first) are
+  // bonded to interior particles of later blocks, so a kick that read drifted positions would differ.
+  const Model m = memdem::model::load_model(std::string(MEMDEM_SOURCE_DIR) + "/data/models/frame6_elcentro.json");
+  const Discretization d = memdem::dem::discretize(m);
+  const auto st = memdem::dem::stable_step(d, {&d.particles.mass, &d.particles.inertia, &d.particles.q0}, 0.3, 1e-6);
+  for (bool total : {false, true}) {
+    System a(m, d), b(m, d);
+    for (System* s : {&a, &b}) {
+      s->dt = 0.8 * st.dt;
+      s->mass_damping = 0.3;
+      s->beta = 1e-6;
+      s->total_law = total;
+      s->ground_direction = Eigen::Vector3d(1, 0, 0);
+    }
+    for (int k = 0; k < 300; ++k) {
+      for (System* s : {&a, &b}) {
+        s->ground_acc = 5.0 * std::sin(2e3 * k * s->dt);
+        s->evaluate_bonds();
+      }
+      a.advance();
+      b.kick();
+      b.drift();
+    }
+    EXPECT_GT(a.L.norm(), 0.0);
+    EXPECT_EQ(std::memcmp(a.u.data(), b.u.data(), sizeof(double) * a.u.size()), 0) << (total ? "total" : "incr");
+    EXPECT_EQ(std::memcmp(a.L.data(), b.L.data(), sizeof(double) * a.L.size()), 0) << (total ? "total" : "incr");
+  }
 }

@@ -104,7 +104,7 @@ std::vector<double> measured_damping(const model::Model& model, const FreeVibrat
   sys.threads = 1;
   sys.mass_damping = c.alpha;
   sys.beta = c.beta;
-  const dem::StableStep st = dem::stable_step(d, {&sys.mass, &sys.inertia, &P.q0}, c.alpha, c.beta);
+  const dem::StableStep st = dem::stable_step(d, {&sys.mass(), &sys.inertia(), &P.q0}, c.alpha, c.beta);
   const double xa = c.alpha / (2 * st.omega_max);
   sys.dt = 0.8 * (implicit ? st.dt_undamped * (std::sqrt(1 + xa * xa) - xa) : st.dt);
   if (implicit) sys.enable_implicit_damping();
@@ -120,7 +120,6 @@ std::vector<double> measured_damping(const model::Model& model, const FreeVibrat
     sys.v.col(pi) = v0.segment<3>(6 * pi);
     const Eigen::Vector3d w = v0.segment<3>(6 * pi + 3);
     sys.L.col(pi) = R * P.inertia.col(pi).asDiagonal() * R.transpose() * w;
-    sys.omega.col(pi) = w;
   }
   const long n_steps = static_cast<long>(std::ceil(c.duration / sys.dt));
   std::vector<std::vector<double>> y(c.modes.size());
@@ -309,7 +308,7 @@ TEST(DemDamping, SpinningFreeBeamImplicitAgreesWithExplicitAndDoesNotDampTheSpin
     dem::System sys(model, d);
     sys.threads = 1;
     sys.beta = kBeta;
-    const dem::StableStep st = dem::stable_step(d, {&sys.mass, &sys.inertia, &P.q0}, 0, kBeta);
+    const dem::StableStep st = dem::stable_step(d, {&sys.mass(), &sys.inertia(), &P.q0}, 0, kBeta);
     sys.dt = 0.8 * (implicit ? st.dt_undamped : st.dt);
     if (implicit) sys.enable_implicit_damping();
     for (std::size_t p = 0; p < P.n_particles(); ++p) {
@@ -321,14 +320,13 @@ TEST(DemDamping, SpinningFreeBeamImplicitAgreesWithExplicitAndDoesNotDampTheSpin
       sys.v.col(pi) = w.cross(r) + Eigen::Vector3d(0, 0.5 * (s * s - 1.0 / 3), 0);
       const Eigen::Matrix3d R = P.q0[p].toRotationMatrix();
       sys.L.col(pi) = R * P.inertia.col(pi).asDiagonal() * R.transpose() * w;
-      sys.omega.col(pi) = w;
     }
     auto Lz = [&]() {
       double l = 0;
       for (std::size_t p = 0; p < P.n_particles(); ++p) {
         const auto pi = static_cast<Eigen::Index>(p);
         const Eigen::Vector3d r = P.x0.col(pi) + sys.u.col(pi) - centre;
-        l += (sys.mass(pi) * r.cross(sys.v.col(pi)) + sys.L.col(pi)).z();
+        l += (sys.mass()(pi) * r.cross(sys.v.col(pi)) + sys.L.col(pi)).z();
       }
       return l;
     };

@@ -31,7 +31,8 @@ struct ParticleSet {
   std::size_t n_particles() const { return static_cast<std::size_t>(x0.cols()); }
 };
 
-/// The constants of (D10) shared by all bonds of equal section, material and length.
+/// The constants of (D10) and the reference frame shared by all bonds of equal section, material, length and
+/// direction (the bonds of a straight member, and of all parallel members of equal length and section).
 struct BondType {
   double L0;          ///< reference length = distance of the centres [m]
   double k_axial;     ///< K_n = EA/L0 [N/m]
@@ -40,22 +41,23 @@ struct BondType {
   double k_twist;     ///< k_t = GJ/L0 [N m/rad]
   double k_bend_y;    ///< k_b = E Iy/L0, bending about section y [N m/rad]
   double k_bend_z;    ///< k_b = E Iz/L0, bending about section z [N m/rad]
+  /// Reference bond frame (columns x = axis, y, z; global) as a unit quaternion.
+  Eigen::Quaterniond frame0_q = Eigen::Quaterniond::Identity();
 };
 
-/// Per-bond data (structure of arrays). The constants of (D10) live in a small table of bond types (the bonds
-/// of one member, and of all members of equal length and section, share one): 4 bytes per bond instead of 56.
+/// Per-bond data (structure of arrays). The constants of (D10) and the reference frame live in a small table
+/// of bond types (4 bytes per bond instead of 88; issue 7); the reference bond vector is x0_B - x0_A
+/// (bond_vector() in dem/bond_law.h), not stored.
 struct BondSet {
   Eigen::Matrix2Xi ends;             ///< particle indices (A, B)
-  Eigen::Matrix3Xd d0;               ///< reference bond vector x0_B - x0_A [m]
   std::vector<int> type;             ///< bond type of each bond (index into `types`)
-  std::vector<BondType> types;       ///< distinct constant sets
-  /// Reference bond frame (columns x = axis, y, z, global) as a unit quaternion: 32 bytes instead of 72.
-  std::vector<Eigen::Quaterniond> frame0_q;
-  std::vector<int> member;                    ///< model member of the bond
+  std::vector<BondType> types;       ///< distinct constant sets and frames
+  std::vector<int> member;           ///< model member of the bond
 
   std::size_t n_bonds() const { return static_cast<std::size_t>(ends.cols()); }
-  /// Reference bond frame of bond b (columns x = axis, y, z), global.
-  Eigen::Matrix3d frame0(Eigen::Index b) const { return frame0_q[static_cast<std::size_t>(b)].toRotationMatrix(); }
+  /// Reference bond frame of bond b (columns x = axis, y, z), global, as a unit quaternion and as a matrix.
+  const Eigen::Quaterniond& frame0_q(Eigen::Index b) const { return constants(b).frame0_q; }
+  Eigen::Matrix3d frame0(Eigen::Index b) const { return frame0_q(b).toRotationMatrix(); }
   const BondType& constants(Eigen::Index b) const { return types[static_cast<std::size_t>(type[static_cast<std::size_t>(b)])]; }
   double L0(Eigen::Index b) const { return constants(b).L0; }
   double k_axial(Eigen::Index b) const { return constants(b).k_axial; }

@@ -65,12 +65,17 @@ class System {
   /// the deformation, not of the coordinates), velocities (half step) [m/s].
   Eigen::Matrix3Xd u, v;
   /// Rotation of each particle since t = 0 (global; orientation = q q0: near the identity it keeps full
-  /// relative precision), and the rotation increment of the last step (R_new = R(dq) R_old).
+  /// relative precision), and the rotation increment of the last step (R_new = R(dq) R_old; kept only for the
+  /// incremental law and the implicit damping, empty otherwise).
   std::vector<Eigen::Quaterniond> q, dq;
   Eigen::Matrix3Xd L;                      ///< angular momentum (half step) [kg m^2/s]
-  Eigen::Matrix3Xd omega;                  ///< angular velocity (half step) [rad/s]
-  Eigen::VectorXd mass;                    ///< [kg] (possibly scaled for statics)
-  Eigen::Matrix3Xd inertia;                ///< principal body inertia [kg m^2] (possibly scaled)
+  /// Angular velocity J(q)^-1 L [rad/s] of particle p (not stored: 24 bytes per particle, issue 7).
+  Eigen::Vector3d angular_velocity(Eigen::Index p) const;
+  /// Masses [kg] and principal body inertias [kg m^2] the integrator uses: the discretisation's, or the
+  /// scaled ones of set_masses() (static relaxation).
+  const Eigen::VectorXd& mass() const { return mass_.size() ? mass_ : disc_.particles.mass; }
+  const Eigen::Matrix3Xd& inertia() const { return inertia_.size() ? inertia_ : disc_.particles.inertia; }
+  void set_masses(Eigen::VectorXd mass, Eigen::Matrix3Xd inertia);
   BondState bond_state;
   BondLoads bond_loads;
   /// External loads of the current step [N], [N m], one column per loaded particle (load_slot(p)); the
@@ -92,7 +97,7 @@ class System {
 
   /// Evaluates all bonds at the current u, q (dq consumed), in parallel over bonds.
   void evaluate_bonds();
-  /// Gather and kick of every particle (parallel over particles): v, L, omega to the next half step;
+  /// Gather and kick of every particle (parallel over particles): v, L to the next half step;
   /// returns the step's sums (energies at the new half step, static residual at the current u).
   StepSums kick();
   /// Drift (parallel over particles): u += dt v, q by the free rotor with L; sets dq.
@@ -119,6 +124,8 @@ class System {
  private:
   const model::Model& model_;
   const Discretization& disc_;
+  Eigen::VectorXd mass_;                   ///< scaled masses (set_masses), else empty
+  Eigen::Matrix3Xd inertia_;               ///< scaled inertias (set_masses), else empty
   std::vector<ParticleLoad> loads_;
   std::vector<int> loaded_;                ///< particles with a load (column k of f_ext is particle loaded_[k])
   std::vector<int> load_slot_;             ///< column of each particle in f_ext, or -1
