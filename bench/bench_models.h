@@ -117,7 +117,7 @@ inline double omega_bound(const dem::Discretization& disc) {
   double w2 = 0.0;
   for (Eigen::Index p = 0; p < rows.cols(); ++p) {
     w2 = std::max(w2, rows(0, p) / disc.particles.mass(p));
-    w2 = std::max(w2, rows(1, p) / disc.particles.inertia.col(p).minCoeff());
+    w2 = std::max(w2, rows(1, p) / disc.particles.inertia(p).minCoeff());
   }
   return std::sqrt(w2);
 }
@@ -166,8 +166,8 @@ inline void prepare(dem::System& sys, const StepSettings& s, bool total_law, int
     }
     // L = J omega with J in global axes (principal body inertia rotated by the orientation).
     if (rot_free) {
-      const Eigen::Matrix3d R = sys.disc().particles.q0[static_cast<std::size_t>(p)].toRotationMatrix();
-      const Eigen::Matrix3d J = R * sys.inertia().col(p).asDiagonal() * R.transpose();
+      const Eigen::Matrix3d R = sys.disc().particles.q0(static_cast<std::size_t>(p)).toRotationMatrix();
+      const Eigen::Matrix3d J = R * sys.inertia(p).asDiagonal() * R.transpose();
       sys.L.col(p) = J * (kSpin * w);
     }
   }

@@ -178,18 +178,29 @@ Discretization discretize(const model::Model& model) {
     J.at(nm.node) += nm.inertia.asDiagonal();
   }
 
-  // 3. (D3) Body frame = principal axes of each particle's inertia tensor: J_body is diagonal.
-  P.mass.resize(static_cast<Eigen::Index>(np));
-  P.inertia.resize(3, static_cast<Eigen::Index>(np));
-  P.q0.resize(np);
+  // 3. (D3) Body frame = principal axes of each particle's inertia tensor: J_body is diagonal. Particles of
+  // equal mass and tensor to 1e-12 (round-off of the bond frames) share one kind, its first particle's.
+  P.kind.resize(np);
+  std::map<std::array<long long, 7>, int> kind_of;
   for (std::size_t i = 0; i < np; ++i) {
-    const auto ii = static_cast<Eigen::Index>(i);
-    P.mass(ii) = mass[i];
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(J[i]);
-    Eigen::Matrix3d Q = es.eigenvectors();
-    if (Q.determinant() < 0) Q.col(2) = -Q.col(2);
-    P.q0[i] = Eigen::Quaterniond(Q).normalized();
-    P.inertia.col(ii) = es.eigenvalues();
+    const double jmax = std::max(J[i].cwiseAbs().maxCoeff(), 1e-300);
+    std::array<long long, 7> key{};
+    key[0] = std::llround(std::log(std::max(mass[i], 1e-300)) * 1e12);
+    for (int r = 0, k = 1; r < 3; ++r)
+      for (int c = r; c < 3; ++c) key[static_cast<std::size_t>(k++)] = std::llround(J[i](r, c) / jmax * 1e12);
+    auto it = kind_of.find(key);
+    if (it == kind_of.end()) {
+      ParticleKind pk;
+      pk.mass = mass[i];
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(J[i]);
+      Eigen::Matrix3d Q = es.eigenvectors();
+      if (Q.determinant() < 0) Q.col(2) = -Q.col(2);
+      pk.q0 = Eigen::Quaterniond(Q).normalized();
+      pk.inertia = es.eigenvalues();
+      it = kind_of.emplace(key, static_cast<int>(P.kinds.size())).first;
+      P.kinds.push_back(pk);
+    }
+    P.kind[i] = it->second;
   }
 
   // 4. Adjacency (CSR), bonds in increasing index: the fixed summation order of the gather.

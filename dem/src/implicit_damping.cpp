@@ -28,20 +28,20 @@ ImplicitDamping::ImplicitDamping(const Discretization& disc) : disc_(disc) {
   x_.setZero(6, static_cast<Eigen::Index>(P.n_particles()));
 }
 
-void ImplicitDamping::factor(double h, double beta, const Eigen::VectorXd& mass, const Eigen::Matrix3Xd& inertia,
-                             const std::vector<Eigen::Quaterniond>& q) {
+void ImplicitDamping::factor(double h, double beta, const MassView& mv, const std::vector<Eigen::Quaterniond>& q) {
   const auto& P = disc_.particles;
   const auto& B = disc_.bonds;
   const std::size_t np = P.n_particles();
   h_ = h;
-  mass_ = mass;
+  mass_.resize(static_cast<Eigen::Index>(np));
   J_.resize(np);
   std::vector<BlockLDLT::Block> D(np, BlockLDLT::Block::Zero()), off(B.n_bonds());
   for (std::size_t p = 0; p < np; ++p) {
     const auto pi = static_cast<Eigen::Index>(p);
-    const Eigen::Matrix3d R = (q[p] * P.q0[p]).toRotationMatrix();
-    J_[p] = R * inertia.col(pi).asDiagonal() * R.transpose();
-    D[p].topLeftCorner<3, 3>() = mass(pi) * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d R = (q[p] * P.q0(pi)).toRotationMatrix();
+    J_[p] = R * mv.inertia(pi).asDiagonal() * R.transpose();
+    mass_(pi) = mv.mass(pi);
+    D[p].topLeftCorner<3, 3>() = mass_(pi) * Eigen::Matrix3d::Identity();
     D[p].bottomRightCorner<3, 3>() = J_[p];
   }
   const double s = 0.5 * h * beta * (1 + kInflation);

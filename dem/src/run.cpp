@@ -157,7 +157,7 @@ void check_masses(const model::Model& model, const Discretization& d) {
   const auto& P = d.particles;
   for (std::size_t p = 0; p < P.n_particles(); ++p)
     if (!(P.mass(static_cast<Eigen::Index>(p)) > 0) ||
-        !(P.inertia.col(static_cast<Eigen::Index>(p)).minCoeff() > 0))
+        !(P.inertia(static_cast<Eigen::Index>(p)).minCoeff() > 0))
       throw InputError(model.source_file, "materials",
                        "particle " + std::to_string(p) + " (near node '" +
                            nearest_node(model, d, static_cast<int>(p)) +
@@ -188,7 +188,7 @@ void run_static(const model::Model& model, const Discretization& disc, System& s
     sys.dt = 1.0;
   } else {
     check_masses(model, disc);
-    const StableStep st = stable_step(disc, {&sys.mass(), &sys.inertia(), &disc.particles.q0}, 0, 0);
+    const StableStep st = stable_step(disc, sys.mass_view(), 0, 0);
     sys.dt = A.dem.dt_safety * st.dt_undamped;
   }
   summary["dt"] = sys.dt;
@@ -290,7 +290,7 @@ void run_dynamic(const model::Model& model, const Discretization& disc, System& 
   }
   sys.mass_damping = alpha;
   sys.beta = beta;
-  StableStep st = stable_step(disc, {&sys.mass(), &sys.inertia(), &disc.particles.q0}, alpha, beta);
+  StableStep st = stable_step(disc, sys.mass_view(), alpha, beta);
   // (D13) which limit applies: explicit dashpots, dt <= (2/omega_max)(sqrt(1 + xi^2) - xi) with
   // xi = beta omega_max/2 + alpha/(2 omega_max); implicit stiffness dashpots (I1), only the lagged mass
   // damping remains: dt <= (2/omega_max)(sqrt(1 + xi_a^2) - xi_a), xi_a = alpha/(2 omega_max).
@@ -445,8 +445,9 @@ nlohmann::json run(const model::Model& model, const RunOptions& options) {
   try {
     if (is_static) {
       // The stable step of the real (unscaled) system, for the record.
-      if (disc.particles.mass.minCoeff() > 0) {
-        const StableStep st = stable_step(disc, {&sys.mass(), &sys.inertia(), &disc.particles.q0}, 0, 0);
+      const auto& kinds = disc.particles.kinds;
+      if (std::all_of(kinds.begin(), kinds.end(), [](const ParticleKind& k) { return k.mass > 0; })) {
+        const StableStep st = stable_step(disc, disc.particles, 0, 0);
         summary["dt_stable"] = st.dt;
         summary["dt_stable_undamped"] = st.dt_undamped;
         summary["omega_max"] = st.omega_max;

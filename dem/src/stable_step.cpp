@@ -81,9 +81,9 @@ StableStep stable_step(const Discretization& disc, const MassView& mv, double al
   Eigen::VectorXd minvh(static_cast<Eigen::Index>(np));
   for (std::size_t p = 0; p < np; ++p) {
     const auto pi = static_cast<Eigen::Index>(p);
-    const Eigen::Matrix3d R = (*mv.q)[p].toRotationMatrix();
-    minvh(pi) = 1.0 / std::sqrt((*mv.mass)(pi));
-    jinvh[p] = R * mv.inertia->col(pi).cwiseSqrt().cwiseInverse().asDiagonal() * R.transpose();
+    const Eigen::Matrix3d R = mv.q0(pi).toRotationMatrix();
+    minvh(pi) = 1.0 / std::sqrt(mv.mass(pi));
+    jinvh[p] = R * mv.inertia(pi).cwiseSqrt().cwiseInverse().asDiagonal() * R.transpose();
   }
   auto scale = [&](Eigen::VectorXd& v) {
     for (std::size_t p = 0; p < np; ++p) {

@@ -53,12 +53,12 @@ System::System(const model::Model& model, const Discretization& disc) : model_(m
 void System::set_masses(Eigen::VectorXd m, Eigen::Matrix3Xd I) {
   mass_ = std::move(m);
   inertia_ = std::move(I);
-  if (implicit) implicit->factor(dt, beta, mass(), inertia(), q);
+  if (implicit) implicit->factor(dt, beta, mass_view(), q);
 }
 
 Eigen::Vector3d System::angular_velocity(Eigen::Index p) const {
-  const Eigen::Matrix3d R = (q[static_cast<std::size_t>(p)] * disc_.particles.q0[static_cast<std::size_t>(p)]).toRotationMatrix();
-  return inverse_inertia_times(R, inertia().col(p).cwiseInverse(), L.col(p));
+  const Eigen::Matrix3d R = (q[static_cast<std::size_t>(p)] * disc_.particles.q0(p)).toRotationMatrix();
+  return inverse_inertia_times(R, inertia(p).cwiseInverse(), L.col(p));
 }
 
 void System::prepare_bond_arrays() {
@@ -136,7 +136,7 @@ void System::evaluate_bonds() {
 
 void System::enable_implicit_damping() {
   implicit = std::make_unique<ImplicitDamping>(disc_);
-  implicit->factor(dt, beta, mass(), inertia(), q);
+  implicit->factor(dt, beta, mass_view(), q);
   if (dq.size() != q.size()) dq.assign(q.size(), Eigen::Quaterniond::Identity());
   gf_.setZero(6, u.cols());
   spin_.setZero(6, u.cols());
@@ -194,9 +194,9 @@ void System::kick_particle(long pl, double* sums) {
   } else {
     gather(pl, fi, ti, fd, td);
   }
-  const double m = mass()(p);
-  const Eigen::Vector3d I = inertia().col(p);
-  const Eigen::Matrix3d R = (q[pl] * P.q0[pl]).toRotationMatrix();  // principal body axes -> global
+  const double m = mass(p);
+  const Eigen::Vector3d I = inertia(p);
+  const Eigen::Matrix3d R = (q[pl] * P.q0(p)).toRotationMatrix();  // principal body axes -> global
   const Eigen::Vector3d v_old = v.col(p), L_old = L.col(p);
   const Eigen::Vector3d inv_I = I.cwiseInverse();
   const Eigen::Vector3d w_old = inverse_inertia_times(R, inv_I, L_old);
@@ -303,7 +303,6 @@ void System::drift_block(long p0, long p1) {
   int idx[kMax];
   int nr = 0;
   const bool keep_dq = !dq.empty();
-  const Eigen::Matrix3Xd& inertia_p = inertia();
   for (long pl = p0; pl < p1; ++pl) {
     const auto p = static_cast<Eigen::Index>(pl);
     const auto& fx = P.fixed[static_cast<std::size_t>(pl)];
@@ -330,13 +329,14 @@ void System::drift_block(long p0, long p1) {
       if (keep_dq) dq[pl] = Eigen::Quaterniond::Identity();
       continue;
     }
-    const Eigen::Quaterniond Q = q[pl] * P.q0[pl];  // body orientation: principal axes -> global
+    const Eigen::Quaterniond Q = q[pl] * P.q0(p);  // body orientation: principal axes -> global
     const Eigen::Vector3d pb = Q.conjugate() * Lp;  // body-frame angular momentum
+    const Eigen::Vector3d I = inertia(p);
     Qw[nr] = Q.w();
     for (int c = 0; c < 3; ++c) {
       Qv[c][nr] = Q.vec()(c);
       pib[c][nr] = pb(c);
-      invI[c][nr] = 1.0 / inertia_p(c, p);
+      invI[c][nr] = 1.0 / I(c);
     }
     idx[nr++] = static_cast<int>(pl);
   }
@@ -387,7 +387,7 @@ void System::drift_block(long p0, long p1) {
     Q.normalize();
     // Q is normalised every step and q, dq are rebuilt from it: their own normalisation would only move
     // round-off (|q| - 1 stays ~1e-16 without it).
-    const Eigen::Quaterniond qn = Q * P.q0[pl].conjugate();
+    const Eigen::Quaterniond qn = Q * P.q0(pl).conjugate();
     if (keep_dq) dq[pl] = qn * q[pl].conjugate();
     q[pl] = qn;
   }
@@ -400,7 +400,7 @@ StepSums System::pass(bool do_kick, bool do_drift) {
   if (do_kick && implicit) {
     // (I1): the total explicit force of every particle, then the implicit velocity increment.
     const double h = dt, c_damp = mass_damping;
-    if (implicit->needs_refactor(q)) implicit->factor(dt, beta, mass(), inertia(), q);
+    if (implicit->needs_refactor(q)) implicit->factor(dt, beta, mass_view(), q);
 #pragma omp parallel for schedule(static) num_threads(nt)
     for (long pl = 0; pl < np; ++pl) {
       const auto p = static_cast<Eigen::Index>(pl);
@@ -411,14 +411,14 @@ StepSums System::pass(bool do_kick, bool do_drift) {
       Eigen::Vector3d fe = slot >= 0 ? Eigen::Vector3d(f_ext.col(slot)) : Eigen::Vector3d::Zero();
       if (ground_acc != 0) fe -= P.mass(p) * ground_acc * ground_direction;
       const Eigen::Vector3d te = slot >= 0 ? Eigen::Vector3d(t_ext.col(slot)) : Eigen::Vector3d::Zero();
-      gf_.col(p).head<3>() = fi + fe - c_damp * mass()(p) * v.col(p);
+      gf_.col(p).head<3>() = fi + fe - c_damp * mass(p) * v.col(p);
       gf_.col(p).tail<3>() = ti + te - c_damp * L.col(p);
       // The old velocities carried by the particle's last rotation increment (predictor of this step's):
       // the velocity change a rigid spin needs, which the dashpots must not see.
-      const Eigen::Quaterniond Q = q[pl] * P.q0[pl];  // principal body axes -> global
+      const Eigen::Quaterniond Q = q[pl] * P.q0(p);  // principal body axes -> global
       const Eigen::Vector3d vp = v.col(p), w = angular_velocity(p);
-      spin_.col(p).head<3>() = (mass()(p) / h) * (dq[pl] * vp - vp);
-      spin_.col(p).tail<3>() = Q * (Q.conjugate() * ((dq[pl] * w - w) * (1.0 / h))).cwiseProduct(inertia().col(p));
+      spin_.col(p).head<3>() = (mass(p) / h) * (dq[pl] * vp - vp);
+      spin_.col(p).tail<3>() = Q * (Q.conjugate() * ((dq[pl] * w - w) * (1.0 / h))).cwiseProduct(inertia(p));
     }
     implicit->apply(gf_, spin_);
   }
@@ -461,7 +461,7 @@ double System::strain_energy() const {
 
 double System::kinetic_energy() const {
   double e = 0;
-  for (Eigen::Index p = 0; p < u.cols(); ++p) e += 0.5 * (mass()(p) * v.col(p).squaredNorm() + L.col(p).dot(angular_velocity(p)));
+  for (Eigen::Index p = 0; p < u.cols(); ++p) e += 0.5 * (mass(p) * v.col(p).squaredNorm() + L.col(p).dot(angular_velocity(p)));
   return e;
 }
 
@@ -479,7 +479,7 @@ std::size_t bytes_of(const std::vector<T>& a) {
 std::size_t System::memory_bytes() const {
   const auto& P = disc_.particles;
   const auto& B = disc_.bonds;
-  std::size_t n = bytes_of(P.x0) + bytes_of(P.mass) + bytes_of(P.inertia) + bytes_of(P.q0) + bytes_of(P.fixed) +
+  std::size_t n = bytes_of(P.x0) + bytes_of(P.kind) + bytes_of(P.kinds) + bytes_of(P.fixed) +
                   bytes_of(P.node) + bytes_of(P.member) + bytes_of(P.adj_start) + bytes_of(P.adj_bond) +
                   bytes_of(P.adj_side);
   n += bytes_of(B.ends) + bytes_of(B.type) + bytes_of(B.types) + bytes_of(B.member);

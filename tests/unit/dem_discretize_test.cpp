@@ -62,7 +62,25 @@ TEST(DemDiscretization, TotalMassIsRhoALPlusNodalMasses) {
   double expected = nm.mass;
   for (const auto& mem : m.members)
     expected += m.materials[mem.material].density * m.sections[mem.section].A * memdem::model::member_length(m, mem);
-  EXPECT_NEAR(d.particles.mass.sum(), expected, kMassTolerance * expected);
+  double total = 0;
+  for (std::size_t p = 0; p < d.particles.n_particles(); ++p) total += d.particles.mass(static_cast<Eigen::Index>(p));
+  EXPECT_NEAR(total, expected, kMassTolerance * expected);
+}
+
+TEST(DemDiscretization, InteriorParticlesOfAStraightMemberShareOneKindAndBondsOneType) {
+  // Mass data and bond constants are tabulated (issue 7): the interior particles of a member are identical,
+  // and so are its bonds; joints have their own kinds.
+  const Model m = frame_model(0.25);
+  const Discretization d = memdem::dem::discretize(m);
+  const auto& chain = d.member_particles[0];
+  ASSERT_GT(chain.size(), 3u);
+  for (std::size_t k = 2; k + 1 < chain.size(); ++k)
+    EXPECT_EQ(d.particles.kind[static_cast<std::size_t>(chain[k])], d.particles.kind[static_cast<std::size_t>(chain[1])]);
+  EXPECT_NE(d.particles.kind[static_cast<std::size_t>(chain[0])], d.particles.kind[static_cast<std::size_t>(chain[1])]);
+  for (std::size_t b = 1; b < d.bonds.n_bonds(); ++b)
+    if (d.bonds.member[b] == 0) EXPECT_EQ(d.bonds.type[b], d.bonds.type[0]);
+  EXPECT_LT(d.particles.kinds.size(), d.particles.n_particles() / 2);
+  EXPECT_LT(d.bonds.types.size(), d.bonds.n_bonds() / 2);
 }
 
 TEST(DemDiscretization, InteriorParticleOfStraightMemberHasBondInertia) {
@@ -75,13 +93,13 @@ TEST(DemDiscretization, InteriorParticleOfStraightMemberHasBondInertia) {
   const double rho = m.materials[mem.material].density, L0 = 1.0;
   EXPECT_NEAR(d.particles.mass(p), rho * s.A * L0, kMassTolerance * rho * s.A);
   std::vector<double> expected{rho * L0 * (s.Iy + s.Iz), rho * L0 * s.Iy, rho * L0 * s.Iz};
-  std::vector<double> got{d.particles.inertia(0, p), d.particles.inertia(1, p), d.particles.inertia(2, p)};
+  std::vector<double> got{d.particles.inertia(p)(0), d.particles.inertia(p)(1), d.particles.inertia(p)(2)};
   std::sort(expected.begin(), expected.end());
   std::sort(got.begin(), got.end());
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], expected[k], kInertiaTolerance * expected[2]);
   // The principal frame reproduces the global tensor: axis of the polar inertia along the column (z).
-  const Eigen::Matrix3d R = d.particles.q0[p].toRotationMatrix();
-  const Eigen::Matrix3d Jg = R * d.particles.inertia.col(p).asDiagonal() * R.transpose();
+  const Eigen::Matrix3d R = d.particles.q0(p).toRotationMatrix();
+  const Eigen::Matrix3d Jg = R * d.particles.inertia(p).asDiagonal() * R.transpose();
   EXPECT_NEAR(Jg(2, 2), rho * L0 * (s.Iy + s.Iz), kInertiaTolerance * expected[2]);
 }
 

@@ -50,7 +50,7 @@ TEST(DemSystem, OneAndTwoThreadsAreBitIdentical) {
   for (bool total : {false, true}) {
     Model m = cantilever(21, P, "dynamic");
     const Discretization d = memdem::dem::discretize(m);
-    const auto st = memdem::dem::stable_step(d, {&d.particles.mass, &d.particles.inertia, &d.particles.q0}, 0.5, 1e-5);
+    const auto st = memdem::dem::stable_step(d, d.particles, 0.5, 1e-5);
     System a(m, d), b(m, d);
     for (System* s : {&a, &b}) {
       s->dt = 0.8 * st.dt;
@@ -75,7 +75,7 @@ TEST(DemStableStep, SingleFreeBondAxialFrequency) {
   Model m = cantilever(2, Eigen::Vector3d::Zero(), "dynamic");
   m.supports.clear();
   const Discretization d = memdem::dem::discretize(m);
-  const auto st = memdem::dem::stable_step(d, {&d.particles.mass, &d.particles.inertia, &d.particles.q0}, 0, 0);
+  const auto st = memdem::dem::stable_step(d, d.particles, 0, 0);
   Eigen::MatrixXd K(12, 12), M = Eigen::MatrixXd::Zero(12, 12);
   for (int j = 0; j < 12; ++j) {
     Eigen::VectorXd e = Eigen::VectorXd::Zero(12), y;
@@ -85,8 +85,8 @@ TEST(DemStableStep, SingleFreeBondAxialFrequency) {
   }
   for (int p = 0; p < 2; ++p) {
     M.block<3, 3>(6 * p, 6 * p) = d.particles.mass(p) * Eigen::Matrix3d::Identity();
-    const Eigen::Matrix3d R = d.particles.q0[p].toRotationMatrix();
-    M.block<3, 3>(6 * p + 3, 6 * p + 3) = R * d.particles.inertia.col(p).asDiagonal() * R.transpose();
+    const Eigen::Matrix3d R = d.particles.q0(p).toRotationMatrix();
+    M.block<3, 3>(6 * p + 3, 6 * p + 3) = R * d.particles.inertia(p).asDiagonal() * R.transpose();
   }
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M);
   const double wmax = std::sqrt(es.eigenvalues().maxCoeff());
@@ -98,7 +98,7 @@ TEST(DemStableStep, SingleFreeBondAxialFrequency) {
 TEST(DemStableStep, StiffnessDampingShrinksTheStep) {
   const Model m = cantilever(11, Eigen::Vector3d::Zero(), "dynamic");
   const Discretization d = memdem::dem::discretize(m);
-  const memdem::dem::MassView mv{&d.particles.mass, &d.particles.inertia, &d.particles.q0};
+  const memdem::dem::MassView mv(d.particles);
   const auto s0 = memdem::dem::stable_step(d, mv, 0, 0);
   const double beta = 2.0 / s0.omega_max;  // xi = 1 at omega_max
   const auto s1 = memdem::dem::stable_step(d, mv, 0, beta);
@@ -140,7 +140,7 @@ TEST(DemSystem, PartialRotationSupportZeroesOnlyTheRestrainedSpin) {
   m.loads[0].function = -1;
   const Discretization d = memdem::dem::discretize(m);
   System s(m, d);
-  const auto st = memdem::dem::stable_step(d, {&d.particles.mass, &d.particles.inertia, &d.particles.q0}, 0, 0);
+  const auto st = memdem::dem::stable_step(d, d.particles, 0, 0);
   s.dt = 0.5 * st.dt;
   run_steps(s, 50);
   const int p = m.supports[0].node;
@@ -159,7 +159,7 @@ TEST(DemStableStep, LanczosWithoutStoredBasisAgreesWithFullReorthogonalisation) 
   // (549 particles, 3 240 free DOFs) it must find the same omega_max as the reorthogonalised Lanczos.
   const Model m = memdem::model::load_model(std::string(MEMDEM_SOURCE_DIR) + "/data/models/frame6_elcentro.json");
   const Discretization d = memdem::dem::discretize(m);
-  const memdem::dem::MassView mv{&d.particles.mass, &d.particles.inertia, &d.particles.q0};
+  const memdem::dem::MassView mv(d.particles);
   const auto full = memdem::dem::stable_step(d, mv, 0, 0);
   const auto plain = memdem::dem::stable_step(d, mv, 0, 0, 1e-6, /*basis_budget_bytes=*/0);
   std::printf("omega_max full reorthogonalisation %.9g (%d steps), three-term %.9g (%d steps)\n", full.omega_max,
@@ -176,7 +176,7 @@ TEST(DemSystem, FusedKickDriftPassEqualsKickThenDrift) {
   // bonded to interior particles of later blocks, so a kick that read drifted positions would differ.
   const Model m = memdem::model::load_model(std::string(MEMDEM_SOURCE_DIR) + "/data/models/frame6_elcentro.json");
   const Discretization d = memdem::dem::discretize(m);
-  const auto st = memdem::dem::stable_step(d, {&d.particles.mass, &d.particles.inertia, &d.particles.q0}, 0.3, 1e-6);
+  const auto st = memdem::dem::stable_step(d, d.particles, 0.3, 1e-6);
   for (bool total : {false, true}) {
     System a(m, d), b(m, d);
     for (System* s : {&a, &b}) {

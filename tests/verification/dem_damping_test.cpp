@@ -59,9 +59,9 @@ Modes discrete_modes(const dem::Discretization& d) {
   Eigen::MatrixXd Mfull = Eigen::MatrixXd::Zero(n, n);
   for (std::size_t p = 0; p < P.n_particles(); ++p) {
     const auto pi = static_cast<Eigen::Index>(p);
-    const Eigen::Matrix3d R = P.q0[p].toRotationMatrix();
+    const Eigen::Matrix3d R = P.q0(p).toRotationMatrix();
     Mfull.block<3, 3>(6 * pi, 6 * pi) = P.mass(pi) * Eigen::Matrix3d::Identity();
-    Mfull.block<3, 3>(6 * pi + 3, 6 * pi + 3) = R * P.inertia.col(pi).asDiagonal() * R.transpose();
+    Mfull.block<3, 3>(6 * pi + 3, 6 * pi + 3) = R * P.inertia(pi).asDiagonal() * R.transpose();
   }
   m.M.resize(nf, nf);
   for (Eigen::Index i = 0; i < nf; ++i)
@@ -104,7 +104,7 @@ std::vector<double> measured_damping(const model::Model& model, const FreeVibrat
   sys.threads = 1;
   sys.mass_damping = c.alpha;
   sys.beta = c.beta;
-  const dem::StableStep st = dem::stable_step(d, {&sys.mass(), &sys.inertia(), &P.q0}, c.alpha, c.beta);
+  const dem::StableStep st = dem::stable_step(d, sys.mass_view(), c.alpha, c.beta);
   const double xa = c.alpha / (2 * st.omega_max);
   sys.dt = 0.8 * (implicit ? st.dt_undamped * (std::sqrt(1 + xa * xa) - xa) : st.dt);
   if (implicit) sys.enable_implicit_damping();
@@ -116,10 +116,10 @@ std::vector<double> measured_damping(const model::Model& model, const FreeVibrat
                        m.phi.col(k).cwiseAbs().maxCoeff();
   for (std::size_t p = 0; p < P.n_particles(); ++p) {
     const auto pi = static_cast<Eigen::Index>(p);
-    const Eigen::Matrix3d R = P.q0[p].toRotationMatrix();
+    const Eigen::Matrix3d R = P.q0(p).toRotationMatrix();
     sys.v.col(pi) = v0.segment<3>(6 * pi);
     const Eigen::Vector3d w = v0.segment<3>(6 * pi + 3);
-    sys.L.col(pi) = R * P.inertia.col(pi).asDiagonal() * R.transpose() * w;
+    sys.L.col(pi) = R * P.inertia(pi).asDiagonal() * R.transpose() * w;
   }
   const long n_steps = static_cast<long>(std::ceil(c.duration / sys.dt));
   std::vector<std::vector<double>> y(c.modes.size());
@@ -308,7 +308,7 @@ TEST(DemDamping, SpinningFreeBeamImplicitAgreesWithExplicitAndDoesNotDampTheSpin
     dem::System sys(model, d);
     sys.threads = 1;
     sys.beta = kBeta;
-    const dem::StableStep st = dem::stable_step(d, {&sys.mass(), &sys.inertia(), &P.q0}, 0, kBeta);
+    const dem::StableStep st = dem::stable_step(d, sys.mass_view(), 0, kBeta);
     sys.dt = 0.8 * (implicit ? st.dt_undamped : st.dt);
     if (implicit) sys.enable_implicit_damping();
     for (std::size_t p = 0; p < P.n_particles(); ++p) {
@@ -318,15 +318,15 @@ TEST(DemDamping, SpinningFreeBeamImplicitAgreesWithExplicitAndDoesNotDampTheSpin
       // Spin plus a bending velocity (y) of the free-free shape ~ the tips moving against the middle.
       const double s = r.x() / (0.5 * spec.L);
       sys.v.col(pi) = w.cross(r) + Eigen::Vector3d(0, 0.5 * (s * s - 1.0 / 3), 0);
-      const Eigen::Matrix3d R = P.q0[p].toRotationMatrix();
-      sys.L.col(pi) = R * P.inertia.col(pi).asDiagonal() * R.transpose() * w;
+      const Eigen::Matrix3d R = P.q0(p).toRotationMatrix();
+      sys.L.col(pi) = R * P.inertia(pi).asDiagonal() * R.transpose() * w;
     }
     auto Lz = [&]() {
       double l = 0;
       for (std::size_t p = 0; p < P.n_particles(); ++p) {
         const auto pi = static_cast<Eigen::Index>(p);
         const Eigen::Vector3d r = P.x0.col(pi) + sys.u.col(pi) - centre;
-        l += (sys.mass()(pi) * r.cross(sys.v.col(pi)) + sys.L.col(pi)).z();
+        l += (sys.mass(pi) * r.cross(sys.v.col(pi)) + sys.L.col(pi)).z();
       }
       return l;
     };

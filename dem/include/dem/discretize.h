@@ -13,13 +13,21 @@
 
 namespace memdem::dem {
 
+/// Mass data shared by all particles of equal mass and inertia tensor (the interior particles of a member,
+/// and of all members of equal section and bond length and direction).
+struct ParticleKind {
+  double mass = 0;                                         ///< (D1) [kg]
+  Eigen::Vector3d inertia = Eigen::Vector3d::Zero();       ///< principal body inertia (D3), diagonal of J_body [kg m^2]
+  Eigen::Quaterniond q0 = Eigen::Quaterniond::Identity();  ///< initial orientation: principal axes (body) -> global
+};
+
 /// Particles (structure of arrays, SI, reference state). Particle i < n_nodes is model node i (a joint is
-/// one particle shared by all its members); interior particles of members follow.
+/// one particle shared by all its members); interior particles of members follow. Masses, inertias and
+/// principal frames live in a small table of particle kinds (4 bytes per particle instead of 64; issue 7).
 struct ParticleSet {
   Eigen::Matrix3Xd x0;                    ///< reference positions [m]
-  Eigen::VectorXd mass;                   ///< (D1) [kg]
-  Eigen::Matrix3Xd inertia;               ///< principal body inertia (D3), diagonal of J_body [kg m^2]
-  std::vector<Eigen::Quaterniond> q0;     ///< initial orientation: principal axes (body) -> global
+  std::vector<int> kind;                  ///< particle kind of each particle (index into `kinds`)
+  std::vector<ParticleKind> kinds;        ///< distinct mass data
   std::vector<std::array<bool, 6>> fixed; ///< restrained DOFs ux uy uz rx ry rz (global axes)
   std::vector<int> node;                  ///< model node of the particle, or -1 (interior particle)
   std::vector<int> member;                ///< member of an interior particle, or -1
@@ -29,6 +37,25 @@ struct ParticleSet {
   std::vector<unsigned char> adj_side;
 
   std::size_t n_particles() const { return static_cast<std::size_t>(x0.cols()); }
+  const ParticleKind& kind_of(Eigen::Index p) const { return kinds[static_cast<std::size_t>(kind[static_cast<std::size_t>(p)])]; }
+  double mass(Eigen::Index p) const { return kind_of(p).mass; }                     ///< [kg]
+  const Eigen::Vector3d& inertia(Eigen::Index p) const { return kind_of(p).inertia; }  ///< [kg m^2]
+  const Eigen::Quaterniond& q0(Eigen::Index p) const { return kind_of(p).q0; }       ///< body -> global
+};
+
+/// Mass data of a particle set as the integrator sees it: the particles' own, or scaled masses and inertias
+/// (static relaxation) with the particles' principal frames.
+struct MassView {
+  MassView(const ParticleSet& p, const Eigen::VectorXd* mass = nullptr, const Eigen::Matrix3Xd* inertia = nullptr)
+      : particles(&p), mass_override(mass), inertia_override(inertia) {}
+  const ParticleSet* particles;
+  const Eigen::VectorXd* mass_override;    ///< [kg], or null
+  const Eigen::Matrix3Xd* inertia_override; ///< [kg m^2], or null
+  double mass(Eigen::Index p) const { return mass_override ? (*mass_override)(p) : particles->mass(p); }
+  Eigen::Vector3d inertia(Eigen::Index p) const {
+    return inertia_override ? Eigen::Vector3d(inertia_override->col(p)) : particles->inertia(p);
+  }
+  const Eigen::Quaterniond& q0(Eigen::Index p) const { return particles->q0(p); }
 };
 
 /// The constants of (D10) and the reference frame shared by all bonds of equal section, material, length and

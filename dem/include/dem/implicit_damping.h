@@ -52,10 +52,9 @@ class ImplicitDamping {
 
   explicit ImplicitDamping(const Discretization& disc);
 
-  /// Factors (I1) for step h [s], stiffness factor beta [s], masses [kg], principal inertias [kg m^2] and
-  /// the particles' rotations q since t = 0 (global).
-  void factor(double h, double beta, const Eigen::VectorXd& mass, const Eigen::Matrix3Xd& inertia,
-              const std::vector<Eigen::Quaterniond>& q);
+  /// Factors (I1) for step h [s], stiffness factor beta [s], masses [kg] and principal inertias [kg m^2]
+  /// (`mass`) and the particles' rotations q since t = 0 (global).
+  void factor(double h, double beta, const MassView& mass, const std::vector<Eigen::Quaterniond>& q);
   /// True if some particle rotated more than refactor_angle() since the last factorisation (or none yet).
   bool needs_refactor(const std::vector<Eigen::Quaterniond>& q) const;
   /// Overwrites `gf` (6 x n_particles: force [N] and torque [N m] per particle) with the total force to

@@ -9,14 +9,6 @@
 
 namespace memdem::dem {
 
-/// Mass data of a particle set as the integrator sees it: translational mass [kg], principal body inertia
-/// [kg m^2], body -> global orientation.
-struct MassView {
-  const Eigen::VectorXd* mass = nullptr;
-  const Eigen::Matrix3Xd* inertia = nullptr;
-  const std::vector<Eigen::Quaterniond>* q = nullptr;
-};
-
 struct StableStep {
   double omega_max = 0;         ///< largest circular frequency of M^-1 K (Lanczos) [rad/s]
   double omega_gershgorin = 0;  ///< per-particle Gershgorin upper bound [rad/s]

@@ -71,10 +71,15 @@ class System {
   Eigen::Matrix3Xd L;                      ///< angular momentum (half step) [kg m^2/s]
   /// Angular velocity J(q)^-1 L [rad/s] of particle p (not stored: 24 bytes per particle, issue 7).
   Eigen::Vector3d angular_velocity(Eigen::Index p) const;
-  /// Masses [kg] and principal body inertias [kg m^2] the integrator uses: the discretisation's, or the
-  /// scaled ones of set_masses() (static relaxation).
-  const Eigen::VectorXd& mass() const { return mass_.size() ? mass_ : disc_.particles.mass; }
-  const Eigen::Matrix3Xd& inertia() const { return inertia_.size() ? inertia_ : disc_.particles.inertia; }
+  /// Mass [kg] and principal body inertia [kg m^2] of particle p as the integrator uses them: the
+  /// discretisation's, or the scaled ones of set_masses() (static relaxation).
+  double mass(Eigen::Index p) const { return mass_.size() ? mass_(p) : disc_.particles.mass(p); }
+  Eigen::Vector3d inertia(Eigen::Index p) const {
+    return inertia_.size() ? Eigen::Vector3d(inertia_.col(p)) : disc_.particles.inertia(p);
+  }
+  MassView mass_view() const {
+    return MassView(disc_.particles, mass_.size() ? &mass_ : nullptr, inertia_.size() ? &inertia_ : nullptr);
+  }
   void set_masses(Eigen::VectorXd mass, Eigen::Matrix3Xd inertia);
   BondState bond_state;
   BondLoads bond_loads;
