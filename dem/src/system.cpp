@@ -20,6 +20,45 @@ inline Eigen::Vector3d inverse_inertia_times(const Eigen::Matrix3d& R, const Eig
   return R * (R.transpose() * L).cwiseProduct(inv_I);
 }
 
+/// Body axis k of a symmetric top (the other two principal moments equal to 1e-10), or -1.
+inline int symmetry_axis(const Eigen::Vector3d& I) {
+  const double tol = 1e-10 * I.maxCoeff();
+  if (std::abs(I(0) - I(1)) <= tol) return 2;
+  if (std::abs(I(1) - I(2)) <= tol) return 0;
+  if (std::abs(I(0) - I(2)) <= tol) return 1;
+  return -1;
+}
+
+/// sin(x)/x and cos(x) from x^2 (series below kSmallAngle: no square root).
+inline void sinc_cos(double x2, double& sinc, double& c) {
+  if (x2 < kSmallAngle * kSmallAngle) {
+    sinc = 1 - x2 * (1.0 / 6) * (1 - x2 * (1.0 / 20) * (1 - x2 * (1.0 / 42)));
+    c = 1 - 0.5 * x2 * (1 - x2 * (1.0 / 12) * (1 - x2 * (1.0 / 30)));
+  } else {
+    const double x = std::sqrt(x2);
+    sinc = std::sin(x) / x;
+    c = std::cos(x);
+  }
+}
+
+/// (D5) Exact free rotor of a symmetric top over h: principal moment I_k about body axis k, I_p about the
+/// other two. H = |L|^2/(2 I_p) + p_k^2 (1/I_k - 1/I_p)/2 with p_k = L.a, a = Q e_k: the two terms commute, so
+/// Q(h) = E B Q(0), B the turn by h p_k (1/I_k - 1/I_p) about the axis a (the body's spin relative to the
+/// precession), E the turn by h |L|/I_p about L (the precession in space). Returns E B, unnormalised.
+inline Eigen::Quaterniond symmetric_top_rotation(const Eigen::Quaterniond& Q, const Eigen::Vector3d& L,
+                                                 const Eigen::Vector3d& I, int k, double h) {
+  const Eigen::Vector3d a = Q * Eigen::Vector3d::Unit(k);
+  const double Ip = 0.5 * (I((k + 1) % 3) + I((k + 2) % 3));
+  const double hb = 0.5 * h * L.dot(a) * (1.0 / I(k) - 1.0 / Ip);  // half of the spin angle
+  const double he = 0.5 * h / Ip;                                     // half the precession angle per |L|
+  double sb, cb, se, ce;
+  sinc_cos(hb * hb, sb, cb);
+  sinc_cos(he * he * L.squaredNorm(), se, ce);
+  const Eigen::Quaterniond B(cb, sb * hb * a.x(), sb * hb * a.y(), sb * hb * a.z());
+  const Eigen::Vector3d ev = (se * he) * L;
+  return Eigen::Quaterniond(ce, ev.x(), ev.y(), ev.z()) * B;
+}
+
 }  // namespace
 
 System::System(const model::Model& model, const Discretization& disc) : model_(model), disc_(disc) {
@@ -295,7 +334,8 @@ void System::kick_particle(long pl, double* sums) {
 void System::drift_block(long p0, long p1) {
   const auto& P = disc_.particles;
   const double h = dt;
-  // The free rotors of the block in local structure-of-arrays form: each NO_SQUISH sub-flow is a short chain
+  // Symmetric tops rotate exactly (symmetric_top_rotation). The other free rotors (joints, unequal Iy, Iz)
+  // take the NO_SQUISH splitting, in local structure-of-arrays form: each sub-flow is a short chain
   // of dependent operations, so the sub-flows run particle-inner (independent iterations the compiler can
   // vectorise and pipeline) instead of one particle after the other (latency-bound).
   constexpr int kMax = static_cast<int>(kSumBlock);
@@ -330,8 +370,16 @@ void System::drift_block(long p0, long p1) {
       continue;
     }
     const Eigen::Quaterniond Q = q[pl] * P.q0(p);  // body orientation: principal axes -> global
-    const Eigen::Vector3d pb = Q.conjugate() * Lp;  // body-frame angular momentum
     const Eigen::Vector3d I = inertia(p);
+    const int k = symmetry_axis(I);
+    if (k >= 0) {  // most particles (interior particles of members with Iy = Iz): exact, no splitting
+      const Eigen::Quaterniond q_old = q[pl];
+      const Eigen::Quaterniond qn = (symmetric_top_rotation(Q, Lp, I, k, h) * q_old).normalized();
+      if (keep_dq) dq[pl] = qn * q_old.conjugate();
+      q[pl] = qn;
+      continue;
+    }
+    const Eigen::Vector3d pb = Q.conjugate() * Lp;  // body-frame angular momentum
     Qw[nr] = Q.w();
     for (int c = 0; c < 3; ++c) {
       Qv[c][nr] = Q.vec()(c);

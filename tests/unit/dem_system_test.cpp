@@ -200,3 +200,34 @@ TEST(DemSystem, FusedKickDriftPassEqualsKickThenDrift) {
     EXPECT_EQ(std::memcmp(a.L.data(), b.L.data(), sizeof(double) * a.L.size()), 0) << (total ? "total" : "incr");
   }
 }
+
+TEST(DemSystem, SymmetricTopRotatesExactlyWithoutTorque) {
+  // (D5) A particle with two equal principal moments (square section: the tip particle of a cantilever,
+  // I_k about the bond axis, I_p about the others) is a symmetric top: free of torque its axis a precesses
+  // about L at the rate |L|/I_p with L.a constant, and its energy L.J^-1 L / 2 is constant, for any step.
+  // The drift alone (no bond evaluation, no kick) is the free rotor; 200 steps of 0.3 rad of precession.
+  const Model m = cantilever(2, Eigen::Vector3d(0, 0, 1), "dynamic");
+  const Discretization d = memdem::dem::discretize(m);
+  System s(m, d);
+  const int p = d.member_particles[0].back();
+  const Eigen::Vector3d I = d.particles.inertia(p);
+  int k = -1;
+  for (int c = 0; c < 3; ++c)
+    if (std::abs(I((c + 1) % 3) - I((c + 2) % 3)) < 1e-12 * I.maxCoeff()) k = c;
+  ASSERT_GE(k, 0) << "the tip particle of a square section is a symmetric top";
+  const double Ip = 0.5 * (I((k + 1) % 3) + I((k + 2) % 3));
+  ASSERT_GT(std::abs(I(k) - Ip), 0.1 * Ip);  // a real top, not a sphere
+  const Eigen::Vector3d L(0.3, -0.7, 0.4);
+  s.L.col(p) = L * (0.3 * Ip / L.norm());  // |L| h / I_p = 0.3 rad per step with h = 1
+  s.dt = 1.0;
+  auto axis = [&] { return (s.q[static_cast<std::size_t>(p)] * d.particles.q0(p)) * Eigen::Vector3d::Unit(k); };
+  auto energy = [&] { return 0.5 * s.L.col(p).dot(s.angular_velocity(p)); };
+  const Eigen::Vector3d a0 = axis(), Lh = s.L.col(p).normalized();
+  const double e0 = energy();
+  const int n = 200;
+  for (int step = 0; step < n; ++step) s.drift();
+  const Eigen::Vector3d expected = Eigen::AngleAxisd(0.3 * n, Lh) * a0;
+  EXPECT_LT((axis() - expected).norm(), 1e-11);
+  EXPECT_NEAR(axis().dot(Lh), a0.dot(Lh), 1e-13);
+  EXPECT_NEAR(energy(), e0, 1e-12 * e0);
+}
