@@ -14,15 +14,10 @@ namespace {
 /// Half-angles below this use the Taylor series of sin and cos (truncation < a^8/8! ~ 2.5e-21).
 constexpr double kSmallAngle = 1e-2;
 
-/// omega = J_global^-1 L with J_global = R diag(I) R^T (`inv_I` = 1 / I).
-inline Eigen::Vector3d inverse_inertia_times(const Eigen::Matrix3d& R, const Eigen::Vector3d& inv_I,
-                                             const Eigen::Vector3d& L) {
-  return R * (R.transpose() * L).cwiseProduct(inv_I);
-}
 
-/// Body axis k of a symmetric top (the other two principal moments equal to 1e-10), or -1.
+/// Body axis k of a symmetric top (the other two principal moments equal to 1e-12), or -1.
 inline int symmetry_axis(const Eigen::Vector3d& I) {
-  const double tol = 1e-10 * I.maxCoeff();
+  const double tol = 1e-12 * I.maxCoeff();
   if (std::abs(I(0) - I(1)) <= tol) return 2;
   if (std::abs(I(1) - I(2)) <= tol) return 0;
   if (std::abs(I(0) - I(2)) <= tol) return 1;
@@ -40,6 +35,44 @@ inline void sinc_cos(double x2, double& sinc, double& c) {
     c = std::cos(x);
   }
 }
+
+/// The global inertia tensor J = R diag(I) R^T of a particle at orientation Q (principal axes -> global),
+/// applied to vectors. A symmetric top (axis a = Q e_k, moments I_k and I_p) needs no matrix:
+/// J x = I_p x + (I_k - I_p)(a.x) a, J^-1 x = x/I_p + (1/I_k - 1/I_p)(a.x) a.
+class GlobalInertia {
+ public:
+  GlobalInertia(const Eigen::Quaterniond& Q, const Eigen::Vector3d& I) : k_(symmetry_axis(I)) {
+    if (k_ >= 0) {
+      a_ = Q * Eigen::Vector3d::Unit(k_);
+      ip_ = 0.5 * (I((k_ + 1) % 3) + I((k_ + 2) % 3));
+      ik_ = I(k_);
+      inv_ip_ = 1.0 / ip_;
+      dinv_ = 1.0 / ik_ - inv_ip_;
+    } else {
+      R_ = Q.toRotationMatrix();
+      I_ = I;
+      inv_I_ = I.cwiseInverse();
+    }
+  }
+  Eigen::Vector3d inverse_times(const Eigen::Vector3d& x) const {
+    if (k_ >= 0) return inv_ip_ * x + (dinv_ * a_.dot(x)) * a_;
+    return R_ * (R_.transpose() * x).cwiseProduct(inv_I_);
+  }
+  Eigen::Vector3d times(const Eigen::Vector3d& x) const {
+    if (k_ >= 0) return ip_ * x + ((ik_ - ip_) * a_.dot(x)) * a_;
+    return R_ * (R_.transpose() * x).cwiseProduct(I_);
+  }
+  Eigen::Matrix3d inverse_matrix() const {
+    if (k_ >= 0) return inv_ip_ * Eigen::Matrix3d::Identity() + dinv_ * a_ * a_.transpose();
+    return R_ * inv_I_.asDiagonal() * R_.transpose();
+  }
+
+ private:
+  int k_;
+  Eigen::Vector3d a_, I_, inv_I_;
+  Eigen::Matrix3d R_;
+  double ip_ = 0, ik_ = 0, inv_ip_ = 0, dinv_ = 0;
+};
 
 /// (D5) Exact free rotor of a symmetric top over h: principal moment I_k about body axis k, I_p about the
 /// other two. H = |L|^2/(2 I_p) + p_k^2 (1/I_k - 1/I_p)/2 with p_k = L.a, a = Q e_k: the two terms commute, so
@@ -96,8 +129,7 @@ void System::set_masses(Eigen::VectorXd m, Eigen::Matrix3Xd I) {
 }
 
 Eigen::Vector3d System::angular_velocity(Eigen::Index p) const {
-  const Eigen::Matrix3d R = (q[static_cast<std::size_t>(p)] * disc_.particles.q0(p)).toRotationMatrix();
-  return inverse_inertia_times(R, inertia(p).cwiseInverse(), L.col(p));
+  return GlobalInertia(q[static_cast<std::size_t>(p)] * disc_.particles.q0(p), inertia(p)).inverse_times(L.col(p));
 }
 
 void System::prepare_bond_arrays() {
@@ -235,10 +267,9 @@ void System::kick_particle(long pl, double* sums) {
   }
   const double m = mass(p);
   const Eigen::Vector3d I = inertia(p);
-  const Eigen::Matrix3d R = (q[pl] * P.q0(p)).toRotationMatrix();  // principal body axes -> global
+  const GlobalInertia J(q[pl] * P.q0(p), I);  // at q(n)
   const Eigen::Vector3d v_old = v.col(p), L_old = L.col(p);
-  const Eigen::Vector3d inv_I = I.cwiseInverse();
-  const Eigen::Vector3d w_old = inverse_inertia_times(R, inv_I, L_old);
+  const Eigen::Vector3d w_old = J.inverse_times(L_old);
 
   // External loads with the relative-formulation base excitation F = -m a_g r (real mass, THEORY 1.7).
   const int slot = load_slot_[static_cast<std::size_t>(pl)];
@@ -276,11 +307,11 @@ void System::kick_particle(long pl, double* sums) {
     // (u . K u) / (u . M u) with K u ~ -(f(u) - f(u_start)); u is dominated by the slow modes.
     const Eigen::Vector3d du = u.col(p) - u_start.col(p), dth = rot_acc.col(p);
     rq_num = -(du.dot(spring_f - f_int_old.col(p)) + dth.dot(spring_t - t_int_old.col(p)));
-    rq_den = m * du.squaredNorm() + dth.dot(R * (R.transpose() * dth).cwiseProduct(I));
+    rq_den = m * du.squaredNorm() + dth.dot(J.times(dth));
     // Fallback: Rayleigh quotient of the last step's increment, K du ~ -(f(n) - f(n-1)).
     const Eigen::Vector3d ddu = h * v_old, ddth = h * w_old;
     rq2_num = -(ddu.dot(spring_f - f_int.col(p)) + ddth.dot(spring_t - t_int.col(p)));
-    rq2_den = m * ddu.squaredNorm() + ddth.dot(R * (R.transpose() * ddth).cwiseProduct(I));
+    rq2_den = m * ddu.squaredNorm() + ddth.dot(J.times(ddth));
     f_int.col(p) = spring_f;
     t_int.col(p) = spring_t;
   }
@@ -298,7 +329,7 @@ void System::kick_particle(long pl, double* sums) {
   } else if (any_rot) {
     // Constraint impulse along the restrained global axes such that those omega components vanish:
     // L += P lambda, lambda = -(P^T Jinv P)^-1 P^T Jinv L.
-    Eigen::Matrix3d Jinv = R * inv_I.asDiagonal() * R.transpose();
+    const Eigen::Matrix3d Jinv = J.inverse_matrix();
     int idx[3], nr = 0;
     for (int c = 0; c < 3; ++c)
       if (fx[3 + c]) idx[nr++] = c;
@@ -313,7 +344,7 @@ void System::kick_particle(long pl, double* sums) {
       L_new(idx[1]) += lam(1);
     }
   }
-  const Eigen::Vector3d w_new = inverse_inertia_times(R, inv_I, L_new);
+  const Eigen::Vector3d w_new = J.inverse_times(L_new);
 
   // Energy bookkeeping with the leapfrog velocities: work = F(n) . (v(n-1/2) + v(n+1/2))/2 dt.
   const Eigen::Vector3d va = 0.5 * (v_old + v_new), wa = 0.5 * (w_old + w_new);
