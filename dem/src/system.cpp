@@ -74,24 +74,6 @@ class GlobalInertia {
   double ip_ = 0, ik_ = 0, inv_ip_ = 0, dinv_ = 0;
 };
 
-/// (D5) Exact free rotor of a symmetric top over h: principal moment I_k about body axis k, I_p about the
-/// other two. H = |L|^2/(2 I_p) + p_k^2 (1/I_k - 1/I_p)/2 with p_k = L.a, a = Q e_k: the two terms commute, so
-/// Q(h) = E B Q(0), B the turn by h p_k (1/I_k - 1/I_p) about the axis a (the body's spin relative to the
-/// precession), E the turn by h |L|/I_p about L (the precession in space). Returns E B, unnormalised.
-inline Eigen::Quaterniond symmetric_top_rotation(const Eigen::Quaterniond& Q, const Eigen::Vector3d& L,
-                                                 const Eigen::Vector3d& I, int k, double h) {
-  const Eigen::Vector3d a = Q * Eigen::Vector3d::Unit(k);
-  const double Ip = 0.5 * (I((k + 1) % 3) + I((k + 2) % 3));
-  const double hb = 0.5 * h * L.dot(a) * (1.0 / I(k) - 1.0 / Ip);  // half of the spin angle
-  const double he = 0.5 * h / Ip;                                     // half the precession angle per |L|
-  double sb, cb, se, ce;
-  sinc_cos(hb * hb, sb, cb);
-  sinc_cos(he * he * L.squaredNorm(), se, ce);
-  const Eigen::Quaterniond B(cb, sb * hb * a.x(), sb * hb * a.y(), sb * hb * a.z());
-  const Eigen::Vector3d ev = (se * he) * L;
-  return Eigen::Quaterniond(ce, ev.x(), ev.y(), ev.z()) * B;
-}
-
 }  // namespace
 
 System::System(const model::Model& model, const Discretization& disc) : model_(model), disc_(disc) {
@@ -365,7 +347,7 @@ void System::kick_particle(long pl, double* sums) {
 void System::drift_block(long p0, long p1) {
   const auto& P = disc_.particles;
   const double h = dt;
-  // Symmetric tops rotate exactly (symmetric_top_rotation). The other free rotors (joints, unequal Iy, Iz)
+  // Symmetric tops rotate exactly (below). The other free rotors (joints, unequal Iy, Iz)
   // take the NO_SQUISH splitting, in local structure-of-arrays form: each sub-flow is a short chain
   // of dependent operations, so the sub-flows run particle-inner (independent iterations the compiler can
   // vectorise and pipeline) instead of one particle after the other (latency-bound).
@@ -373,6 +355,10 @@ void System::drift_block(long p0, long p1) {
   alignas(64) double Qw[kMax], Qv[3][kMax], pib[3][kMax], invI[3][kMax], A[kMax], SH[kMax], CH[kMax];
   int idx[kMax];
   int nr = 0;
+  // Symmetric tops, also particle-inner: old rotation q, axis a = Q e_k, angular momentum, half angles.
+  alignas(64) double Sq[4][kMax], Sa[3][kMax], SL[3][kMax], HB[kMax], HE[kMax], X2[kMax], Y2[kMax];
+  int sidx[kMax];
+  int ns = 0;
   const bool keep_dq = !dq.empty();
   for (long pl = p0; pl < p1; ++pl) {
     const auto p = static_cast<Eigen::Index>(pl);
@@ -404,10 +390,18 @@ void System::drift_block(long p0, long p1) {
     const Eigen::Vector3d I = inertia(p);
     const int k = symmetry_axis(I);
     if (k >= 0) {  // most particles (interior particles of members with Iy = Iz): exact, no splitting
-      const Eigen::Quaterniond q_old = q[pl];
-      const Eigen::Quaterniond qn = (symmetric_top_rotation(Q, Lp, I, k, h) * q_old).normalized();
-      if (keep_dq) dq[pl] = qn * q_old.conjugate();
-      q[pl] = qn;
+      const Eigen::Vector3d a = Q * Eigen::Vector3d::Unit(k);
+      const double Ip = 0.5 * (I((k + 1) % 3) + I((k + 2) % 3));
+      const Eigen::Quaterniond& qo = q[pl];
+      Sq[0][ns] = qo.w();
+      for (int c = 0; c < 3; ++c) {
+        Sq[1 + c][ns] = qo.vec()(c);
+        Sa[c][ns] = a(c);
+        SL[c][ns] = Lp(c);
+      }
+      HB[ns] = 0.5 * h * Lp.dot(a) * (1.0 / I(k) - 1.0 / Ip);  // half the spin angle about a
+      HE[ns] = 0.5 * h / Ip;                                     // half the precession angle per |L|
+      sidx[ns++] = static_cast<int>(pl);
       continue;
     }
     const Eigen::Vector3d pb = Q.conjugate() * Lp;  // body-frame angular momentum
@@ -455,6 +449,74 @@ void System::drift_block(long p0, long p1) {
       pi_j[r] = -s * pa + c * pb;
     }
   };
+  // (D5) Exact free rotor of a symmetric top (moment I_k about the body axis a = Q e_k, I_p about the others):
+  // H = |L|^2/(2 I_p) + (L.a)^2 (1/I_k - 1/I_p)/2, whose two terms commute, so Q(h) = E B Q(0): B the turn by
+  // h (L.a)(1/I_k - 1/I_p) about a (the spin relative to the precession), E the turn by h |L|/I_p about L.
+  // Half-angle sines and cosines from the squared angles by series (no square root), sin/cos above
+  // kSmallAngle; then q <- normalise(E B q), dq = q_new q_old^*.
+  constexpr double c6 = 1.0 / 6, c20 = 1.0 / 20, c42 = 1.0 / 42, c12 = 1.0 / 12, c30 = 1.0 / 30;
+  for (int r = 0; r < ns; ++r) {
+    X2[r] = HB[r] * HB[r];
+    Y2[r] = HE[r] * HE[r] * (SL[0][r] * SL[0][r] + SL[1][r] * SL[1][r] + SL[2][r] * SL[2][r]);
+  }
+  alignas(64) double SB[kMax], CB[kMax], SE[kMax], CE[kMax];  // sin(x)/x, cos(x) of both half angles
+  for (int r = 0; r < ns; ++r) {
+    const double x2 = X2[r], y2 = Y2[r];
+    SB[r] = 1 - x2 * c6 * (1 - x2 * c20 * (1 - x2 * c42));
+    CB[r] = 1 - 0.5 * x2 * (1 - x2 * c12 * (1 - x2 * c30));
+    SE[r] = 1 - y2 * c6 * (1 - y2 * c20 * (1 - y2 * c42));
+    CE[r] = 1 - 0.5 * y2 * (1 - y2 * c12 * (1 - y2 * c30));
+  }
+  for (int r = 0; r < ns; ++r) {
+    if (X2[r] >= kSmallAngle * kSmallAngle) {
+      const double x = std::sqrt(X2[r]);
+      SB[r] = std::sin(x) / x;
+      CB[r] = std::cos(x);
+    }
+    if (Y2[r] >= kSmallAngle * kSmallAngle) {
+      const double y = std::sqrt(Y2[r]);
+      SE[r] = std::sin(y) / y;
+      CE[r] = std::cos(y);
+    }
+  }
+  for (int r = 0; r < ns; ++r) {
+    // B = (cb, sb a), E = (ce, se L) with sb = sinc * half angle, se = sinc * h / (2 I_p).
+    const double bw = CB[r], sb = SB[r] * HB[r];
+    const double bx = sb * Sa[0][r], by = sb * Sa[1][r], bz = sb * Sa[2][r];
+    const double ew = CE[r], se = SE[r] * HE[r];
+    const double ex = se * SL[0][r], ey = se * SL[1][r], ez = se * SL[2][r];
+    // M = E B
+    const double mw = ew * bw - ex * bx - ey * by - ez * bz;
+    const double mx = ew * bx + ex * bw + ey * bz - ez * by;
+    const double my = ew * by + ey * bw + ez * bx - ex * bz;
+    const double mz = ew * bz + ez * bw + ex * by - ey * bx;
+    // q_new = M q_old, normalised
+    const double qw = Sq[0][r], qx = Sq[1][r], qy = Sq[2][r], qz = Sq[3][r];
+    double nw = mw * qw - mx * qx - my * qy - mz * qz;
+    double nx = mw * qx + mx * qw + my * qz - mz * qy;
+    double ny = mw * qy + my * qw + mz * qx - mx * qz;
+    double nz = mw * qz + mz * qw + mx * qy - my * qx;
+    const double inv = 1.0 / std::sqrt(nw * nw + nx * nx + ny * ny + nz * nz);
+    nw *= inv;
+    nx *= inv;
+    ny *= inv;
+    nz *= inv;
+    // dq = q_new q_old^*, then the new rotation (stored in place of the old)
+    HB[r] = nw * qw + nx * qx + ny * qy + nz * qz;
+    X2[r] = -nw * qx + nx * qw - ny * qz + nz * qy;
+    Y2[r] = -nw * qy + ny * qw - nz * qx + nx * qz;
+    HE[r] = -nw * qz + nz * qw - nx * qy + ny * qx;
+    Sq[0][r] = nw;
+    Sq[1][r] = nx;
+    Sq[2][r] = ny;
+    Sq[3][r] = nz;
+  }
+  for (int r = 0; r < ns; ++r) {
+    const auto pl = static_cast<std::size_t>(sidx[r]);
+    q[pl] = Eigen::Quaterniond(Sq[0][r], Sq[1][r], Sq[2][r], Sq[3][r]);
+    if (keep_dq) dq[pl] = Eigen::Quaterniond(HB[r], X2[r], Y2[r], HE[r]);
+  }
+
   sub_flow(2, 0.5 * h);
   sub_flow(1, 0.5 * h);
   sub_flow(0, h);

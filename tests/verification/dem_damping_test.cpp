@@ -338,7 +338,9 @@ TEST(DemDamping, SpinningFreeBeamImplicitAgreesWithExplicitAndDoesNotDampTheSpin
       sys.advance();
     }
     Lz_end = Lz();
-    if (implicit) EXPECT_GT(sys.implicit->factorizations(), 100);  // rotated 12.6 rad: refactored
+    if (implicit) {
+      EXPECT_GT(sys.implicit->factorizations(), 100);  // rotated 12.6 rad: refactored
+    }
     return Eigen::Vector3d(sys.u.col(1));  // the tip B
   };
   double lz_e = 0, lz0_e = 0, lz_i = 0, lz0_i = 0;

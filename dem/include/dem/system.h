@@ -1,11 +1,12 @@
 #pragma once
 /// The DEM state and its explicit time step (D4), (D5), (D11), with the bond law (D7)-(D9), (D12).
 /// Translations: leapfrog (central difference), v(n+1/2) = v(n-1/2) + dt a(n), u(n+1) = u(n) + dt v(n+1/2).
-/// Rotations: leapfrog on the global angular momentum L (kick with the torque at q(n)), then the exact-split
-/// free-rotor drift of NO_SQUISH (Miller et al. 2002: body-axis rotations 3, 2, 1, 2, 3 with half, half,
-/// full, half, half steps), which is second order, symplectic, norm preserving and keeps the gyroscopic
-/// term of Euler's equations (D5) (the paper's eq. (1b) drops it). The body frame is each particle's
-/// principal frame (D3), so J_body is diagonal.
+/// Rotations: leapfrog on the global angular momentum L (kick with the torque at q(n)), then the free-rotor
+/// drift: exact for symmetric tops (two equal principal moments: two commuting rotations, doc/theory.md 1.3),
+/// else the exact-split NO_SQUISH drift (Miller et al. 2002: body-axis rotations 3, 2, 1, 2, 3 with half,
+/// half, full, half, half steps). Second order, symplectic, norm preserving, with the gyroscopic term of
+/// Euler's equations (D5) (the paper's eq. (1b) drops it). The body frame is each particle's principal frame
+/// (D3), so J_body is diagonal.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
