@@ -41,17 +41,17 @@ inline void sinc_cos(double x2, double& sinc, double& c) {
 /// J x = I_p x + (I_k - I_p)(a.x) a, J^-1 x = x/I_p + (1/I_k - 1/I_p)(a.x) a.
 class GlobalInertia {
  public:
-  GlobalInertia(const Eigen::Quaterniond& Q, const Eigen::Vector3d& I) : k_(symmetry_axis(I)) {
+  GlobalInertia(const Eigen::Quaterniond& Q, const System::Rotor& r) : k_(r.k) {
     if (k_ >= 0) {
       a_ = Q * Eigen::Vector3d::Unit(k_);
-      ip_ = 0.5 * (I((k_ + 1) % 3) + I((k_ + 2) % 3));
-      ik_ = I(k_);
-      inv_ip_ = 1.0 / ip_;
-      dinv_ = 1.0 / ik_ - inv_ip_;
+      ip_ = r.ip;
+      ik_ = r.I(k_);
+      inv_ip_ = r.inv_ip;
+      dinv_ = r.dinv;
     } else {
       R_ = Q.toRotationMatrix();
-      I_ = I;
-      inv_I_ = I.cwiseInverse();
+      I_ = r.I;
+      inv_I_ = r.inv_I;
     }
   }
   Eigen::Vector3d inverse_times(const Eigen::Vector3d& x) const {
@@ -84,6 +84,7 @@ System::System(const model::Model& model, const Discretization& disc) : model_(m
   q.assign(P.n_particles(), Eigen::Quaterniond::Identity());
   dq.assign(P.n_particles(), Eigen::Quaterniond::Identity());
   L.setZero(3, np);
+  build_rotors();
   sums_.setZero(9, (np + kSumBlock - 1) / kSumBlock);
   for (const auto& l : model.loads) {
     ParticleLoad pl;
@@ -104,14 +105,35 @@ System::System(const model::Model& model, const Discretization& disc) : model_(m
   prepare_bond_arrays();
 }
 
+void System::build_rotors() {
+  const auto& P = disc_.particles;
+  const std::size_t n = mass_.size() ? static_cast<std::size_t>(mass_.size()) : P.kinds.size();
+  rotors_.assign(n, Rotor{});
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    const double m = mass_.size() ? mass_(ii) : P.kinds[i].mass;
+    Rotor& r = rotors_[i];
+    r.I = mass_.size() ? Eigen::Vector3d(inertia_.col(ii)) : P.kinds[i].inertia;
+    r.inv_mass = 1.0 / m;
+    r.inv_I = r.I.cwiseInverse();
+    r.k = symmetry_axis(r.I);
+    if (r.k >= 0) {
+      r.ip = 0.5 * (r.I((r.k + 1) % 3) + r.I((r.k + 2) % 3));
+      r.inv_ip = 1.0 / r.ip;
+      r.dinv = 1.0 / r.I(r.k) - r.inv_ip;
+    }
+  }
+}
+
 void System::set_masses(Eigen::VectorXd m, Eigen::Matrix3Xd I) {
   mass_ = std::move(m);
   inertia_ = std::move(I);
+  build_rotors();
   if (implicit) implicit->factor(dt, beta, mass_view(), q);
 }
 
 Eigen::Vector3d System::angular_velocity(Eigen::Index p) const {
-  return GlobalInertia(q[static_cast<std::size_t>(p)] * disc_.particles.q0(p), inertia(p)).inverse_times(L.col(p));
+  return GlobalInertia(q[static_cast<std::size_t>(p)] * disc_.particles.q0(p), rotor(p)).inverse_times(L.col(p));
 }
 
 void System::prepare_bond_arrays() {
@@ -248,8 +270,8 @@ void System::kick_particle(long pl, double* sums) {
     gather(pl, fi, ti, fd, td);
   }
   const double m = mass(p);
-  const Eigen::Vector3d I = inertia(p);
-  const GlobalInertia J(q[pl] * P.q0(p), I);  // at q(n)
+  const Rotor& rot = rotor(p);
+  const GlobalInertia J(q[pl] * P.q0(p), rot);  // at q(n)
   const Eigen::Vector3d v_old = v.col(p), L_old = L.col(p);
   const Eigen::Vector3d w_old = J.inverse_times(L_old);
 
@@ -299,7 +321,7 @@ void System::kick_particle(long pl, double* sums) {
   }
 
   // (D4) kick of translations; supports zero the restrained velocity components (global axes).
-  Eigen::Vector3d v_new = v_old + (h / m) * (fi + fe + fm);  // one division
+  Eigen::Vector3d v_new = v_old + (h * rot.inv_mass) * (fi + fe + fm);
   for (int c = 0; c < 3; ++c)
     if (fx[c]) v_new(c) = 0;
   // (D5) kick of the angular momentum with the torque at q(n).
@@ -387,11 +409,10 @@ void System::drift_block(long p0, long p1) {
       continue;
     }
     const Eigen::Quaterniond Q = q[pl] * P.q0(p);  // body orientation: principal axes -> global
-    const Eigen::Vector3d I = inertia(p);
-    const int k = symmetry_axis(I);
+    const Rotor& rot = rotor(p);
+    const int k = rot.k;
     if (k >= 0) {  // most particles (interior particles of members with Iy = Iz): exact, no splitting
       const Eigen::Vector3d a = Q * Eigen::Vector3d::Unit(k);
-      const double Ip = 0.5 * (I((k + 1) % 3) + I((k + 2) % 3));
       const Eigen::Quaterniond& qo = q[pl];
       Sq[0][ns] = qo.w();
       for (int c = 0; c < 3; ++c) {
@@ -399,8 +420,8 @@ void System::drift_block(long p0, long p1) {
         Sa[c][ns] = a(c);
         SL[c][ns] = Lp(c);
       }
-      HB[ns] = 0.5 * h * Lp.dot(a) * (1.0 / I(k) - 1.0 / Ip);  // half the spin angle about a
-      HE[ns] = 0.5 * h / Ip;                                     // half the precession angle per |L|
+      HB[ns] = 0.5 * h * Lp.dot(a) * rot.dinv;  // half the spin angle about a
+      HE[ns] = 0.5 * h * rot.inv_ip;             // half the precession angle per |L|
       sidx[ns++] = static_cast<int>(pl);
       continue;
     }
@@ -409,7 +430,7 @@ void System::drift_block(long p0, long p1) {
     for (int c = 0; c < 3; ++c) {
       Qv[c][nr] = Q.vec()(c);
       pib[c][nr] = pb(c);
-      invI[c][nr] = 1.0 / I(c);
+      invI[c][nr] = rot.inv_I(c);
     }
     idx[nr++] = static_cast<int>(pl);
   }

@@ -78,6 +78,18 @@ class System {
   Eigen::Vector3d inertia(Eigen::Index p) const {
     return inertia_.size() ? Eigen::Vector3d(inertia_.col(p)) : disc_.particles.inertia(p);
   }
+  /// Mass data of particle p in the form the integrator uses, reciprocals precomputed: one entry per particle
+  /// kind (per particle after set_masses()).
+  struct Rotor {
+    double inv_mass = 0;              ///< 1/m [1/kg]
+    Eigen::Vector3d I, inv_I;         ///< principal moments and their reciprocals
+    int k = -1;                       ///< symmetric top: body axis of the distinct moment, else -1
+    double ip = 0, inv_ip = 0;        ///< symmetric top: the equal moment I_p and 1/I_p
+    double dinv = 0;                  ///< symmetric top: 1/I_k - 1/I_p
+  };
+  const Rotor& rotor(Eigen::Index p) const {
+    return rotors_[static_cast<std::size_t>(mass_.size() ? p : disc_.particles.kind[static_cast<std::size_t>(p)])];
+  }
   MassView mass_view() const {
     return MassView(disc_.particles, mass_.size() ? &mass_ : nullptr, inertia_.size() ? &inertia_ : nullptr);
   }
@@ -132,6 +144,8 @@ class System {
   const Discretization& disc_;
   Eigen::VectorXd mass_;                   ///< scaled masses (set_masses), else empty
   Eigen::Matrix3Xd inertia_;               ///< scaled inertias (set_masses), else empty
+  std::vector<Rotor> rotors_;              ///< per particle kind, or per particle after set_masses()
+  void build_rotors();
   std::vector<ParticleLoad> loads_;
   std::vector<int> loaded_;                ///< particles with a load (column k of f_ext is particle loaded_[k])
   std::vector<int> load_slot_;             ///< column of each particle in f_ext, or -1
