@@ -36,6 +36,16 @@ inline void sinc_cos(double x2, double& sinc, double& c) {
   }
 }
 
+/// Column k of R(Q) (the body axis e_k in global axes) for a unit quaternion Q: 10 flops, not a full rotation.
+inline Eigen::Vector3d body_axis(const Eigen::Quaterniond& Q, int k) {
+  const double w = Q.w(), x = Q.x(), y = Q.y(), z = Q.z();
+  switch (k) {
+    case 0: return {1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)};
+    case 1: return {2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)};
+    default: return {2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)};
+  }
+}
+
 /// The global inertia tensor J = R diag(I) R^T of a particle at orientation Q (principal axes -> global),
 /// applied to vectors. A symmetric top (axis a = Q e_k, moments I_k and I_p) needs no matrix:
 /// J x = I_p x + (I_k - I_p)(a.x) a, J^-1 x = x/I_p + (1/I_k - 1/I_p)(a.x) a.
@@ -43,7 +53,7 @@ class GlobalInertia {
  public:
   GlobalInertia(const Eigen::Quaterniond& Q, const System::Rotor& r) : k_(r.k) {
     if (k_ >= 0) {
-      a_ = Q * Eigen::Vector3d::Unit(k_);
+      a_ = body_axis(Q, k_);
       ip_ = r.ip;
       ik_ = r.I(k_);
       inv_ip_ = r.inv_ip;
@@ -412,7 +422,7 @@ void System::drift_block(long p0, long p1) {
     const Rotor& rot = rotor(p);
     const int k = rot.k;
     if (k >= 0) {  // most particles (interior particles of members with Iy = Iz): exact, no splitting
-      const Eigen::Vector3d a = Q * Eigen::Vector3d::Unit(k);
+      const Eigen::Vector3d a = body_axis(Q, k);
       const Eigen::Quaterniond& qo = q[pl];
       Sq[0][ns] = qo.w();
       for (int c = 0; c < 3; ++c) {
