@@ -1,8 +1,8 @@
 /// dem_scaling: whole-run DEM benchmark of issue 7 (not Google Benchmark). Generates a chain, frame or K6
 /// dome with about N particles, runs S full steps (evaluate_bonds + advance) R times and writes medians and
 /// all samples of wall time per step, particle-steps/s, bond-updates/s, memory per particle and per bond and
-/// peak RSS as JSON. With --threads T > 1 it first runs the same problem on 1 thread in the same process and
-/// reports whether the final states are bit-identical.
+/// peak RSS as JSON. With --threads T > 1 it runs the same problem on 1 thread too, the repeats interleaved
+/// (1, T, 1, T, ...), and reports whether the final states are bit-identical.
 ///
 ///   dem_scaling --structure dome --particles 100000 --law total --threads 2 --steps 50 --repeats 5
 ///               [continued] --json out.json
@@ -86,59 +86,76 @@ struct Options {
   std::string json_file;
 };
 
-/// One run on `threads` threads. `steps` (in/out): steps per repeat; with o.repeat_seconds > 0 and
-/// `calibrate`, raised from the timed warm-up so that a repeat lasts about that long (the value is then used
-/// unchanged by the other thread counts: their final states must be comparable bit for bit).
-json run_one(const memdem::bench::BenchModel& bm, const memdem::bench::StepSettings& st, const Options& o,
-             int threads, bool calibrate, int& steps, bool& finite_ok) {
-  const bool peak_reset = reset_peak_rss();
-  const std::size_t rss_before = proc_status_bytes("VmRSS");
-  json r;
-  std::vector<double> wall, cpu, psteps, bupdates;
-  std::size_t mem = 0;
+/// One repeat on `threads` threads: a fresh System, the untimed warm-up, then `steps` timed steps (the final
+/// state after warm-up + steps is the same for every repeat and thread count: compared bit for bit). `steps`
+/// (in/out): with o.repeat_seconds > 0 and `calibrate`, raised from the timed warm-up so that a repeat lasts
+/// about that long.
+struct Sample {
+  double wall = 0, cpu = 0;  ///< per step [s]
+  std::size_t mem = 0, hwm = 0, rss_before = 0;
+  bool peak_reset = false, finite = false;
   std::string checksum;
   std::uint64_t hash = 0;
+  int warm = 0;
+  double warm_s = 0, kinetic = 0;
+};
+
+Sample run_repeat(const memdem::bench::BenchModel& bm, const memdem::bench::StepSettings& st, const Options& o,
+                  int threads, bool calibrate, int& steps) {
+  Sample r;
+  r.peak_reset = reset_peak_rss();
+  r.rss_before = proc_status_bytes("VmRSS");
   {
     memdem::dem::System sys(bm.model, bm.disc);
     memdem::bench::prepare(sys, st, o.law == "total", threads, o.parallel_minimum);
-    const double np = static_cast<double>(bm.disc.particles.n_particles());
-    const double nb = static_cast<double>(bm.disc.bonds.n_bonds());
-    const int warm = o.warmup >= 0 ? o.warmup : std::max(1, std::min(o.steps, 20));
+    r.warm = o.warmup >= 0 ? o.warmup : std::max(1, std::min(o.steps, 20));
     const auto tw = Clock::now();
-    for (int k = 0; k < warm; ++k) {
+    for (int k = 0; k < r.warm; ++k) {
       sys.evaluate_bonds();
       sys.advance();
     }
-    const double warm_s = std::chrono::duration<double>(Clock::now() - tw).count();
-    if (calibrate && o.repeat_seconds > 0 && warm_s > 0) {
-      const double wanted = std::ceil(o.repeat_seconds * warm / warm_s);
+    r.warm_s = std::chrono::duration<double>(Clock::now() - tw).count();
+    if (calibrate && o.repeat_seconds > 0 && r.warm_s > 0) {
+      const double wanted = std::ceil(o.repeat_seconds * r.warm / r.warm_s);
       steps = std::max(steps, static_cast<int>(std::min(wanted, 1e8)));
     }
-    for (int rep = 0; rep < o.repeats; ++rep) {
-      const double c0 = process_cpu_seconds();
-      const auto t0 = Clock::now();
-      for (int k = 0; k < steps; ++k) {
-        sys.evaluate_bonds();
-        sys.advance();
-      }
-      const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-      cpu.push_back((process_cpu_seconds() - c0) / steps);
-      wall.push_back(s / steps);
-      psteps.push_back(np * steps / s);
-      bupdates.push_back(nb * steps / s);
+    const double c0 = process_cpu_seconds();
+    const auto t0 = Clock::now();
+    for (int k = 0; k < steps; ++k) {
+      sys.evaluate_bonds();
+      sys.advance();
     }
-    finite_ok = sys.first_non_finite() < 0 && sys.v.allFinite();
-    mem = sys.memory_bytes();
-    checksum = memdem::bench::hex_double(memdem::bench::state_checksum(sys));
-    hash = memdem::bench::state_hash(sys);
-    r["warmup_steps"] = warm;
-    r["warmup_s"] = warm_s;
-    r["steps"] = steps;
-    r["kinetic_energy_J"] = sys.kinetic_energy();
+    r.wall = std::chrono::duration<double>(Clock::now() - t0).count() / steps;
+    r.cpu = (process_cpu_seconds() - c0) / steps;
+    r.finite = sys.first_non_finite() < 0 && sys.v.allFinite();
+    r.mem = sys.memory_bytes();
+    r.checksum = memdem::bench::hex_double(memdem::bench::state_checksum(sys));
+    r.hash = memdem::bench::state_hash(sys);
+    r.kinetic = sys.kinetic_energy();
   }
-  const std::size_t hwm = proc_status_bytes("VmHWM");
+  r.hwm = proc_status_bytes("VmHWM");
+  return r;
+}
+
+/// The JSON record of all repeats on one thread count.
+json summarise(const memdem::bench::BenchModel& bm, const std::vector<Sample>& reps, int threads, int steps) {
+  json r;
+  std::vector<double> wall, cpu, psteps, bupdates;
   const double np = static_cast<double>(bm.disc.particles.n_particles());
   const double nb = static_cast<double>(bm.disc.bonds.n_bonds());
+  std::size_t hwm = 0;
+  for (const Sample& s : reps) {
+    wall.push_back(s.wall);
+    cpu.push_back(s.cpu);
+    psteps.push_back(np / s.wall);
+    bupdates.push_back(nb / s.wall);
+    hwm = std::max(hwm, s.hwm);
+  }
+  const Sample& last = reps.back();
+  r["warmup_steps"] = last.warm;
+  r["warmup_s"] = last.warm_s;
+  r["steps"] = steps;
+  r["kinetic_energy_J"] = last.kinetic;
   r["threads"] = threads;
   r["samples"] = {{"wall_s_per_step", wall},
                   {"cpu_s_per_step", cpu},
@@ -153,18 +170,25 @@ json run_one(const memdem::bench::BenchModel& bm, const memdem::bench::StepSetti
                  {"bond_updates_per_s", median(bupdates)},
                  {"bond_updates_per_s_per_core", median(bupdates) / threads},
                  {"ns_per_bond_update", 1e9 * median(wall) / nb}};
-  r["memory_bytes"] = mem;
-  r["memory_bytes_per_particle"] = mem / np;
-  r["memory_bytes_per_bond"] = mem / nb;
+  r["memory_bytes"] = last.mem;
+  r["memory_bytes_per_particle"] = static_cast<double>(last.mem) / np;
+  r["memory_bytes_per_bond"] = static_cast<double>(last.mem) / nb;
   r["peak_rss_bytes"] = hwm;
-  r["peak_rss_reset"] = peak_reset;
-  r["rss_before_system_bytes"] = rss_before;
-  r["peak_rss_per_particle"] = hwm / np;
-  r["peak_rss_above_baseline_per_particle"] = (static_cast<double>(hwm) - static_cast<double>(rss_before)) / np;
-  r["finite"] = finite_ok;
-  r["checksum"] = checksum;
+  r["peak_rss_reset"] = last.peak_reset;
+  r["rss_before_system_bytes"] = last.rss_before;
+  r["peak_rss_per_particle"] = static_cast<double>(hwm) / np;
+  r["peak_rss_above_baseline_per_particle"] =
+      (static_cast<double>(hwm) - static_cast<double>(last.rss_before)) / np;
+  bool finite = true, same = true;
+  for (const Sample& s : reps) {
+    finite = finite && s.finite;
+    same = same && s.hash == reps.front().hash && s.checksum == reps.front().checksum;
+  }
+  r["finite"] = finite;
+  r["repeats_identical"] = same;
+  r["checksum"] = last.checksum;
   char hbuf[32];
-  std::snprintf(hbuf, sizeof hbuf, "%016llx", static_cast<unsigned long long>(hash));
+  std::snprintf(hbuf, sizeof hbuf, "%016llx", static_cast<unsigned long long>(last.hash));
   r["state_hash"] = hbuf;
   return r;
 }
@@ -219,17 +243,23 @@ int main(int argc, char** argv) {
 
     std::vector<int> thread_counts{1};
     if (o.threads > 1) thread_counts.push_back(o.threads);
-    bool all_finite = true;
+    // Repeats interleaved over the thread counts (1, T, 1, T, ...): on a shared machine a slow spell then
+    // hits both alike instead of one whole series.
+    std::vector<std::vector<Sample>> reps(thread_counts.size());
     int steps = o.steps;
-    for (int t : thread_counts) {
-      bool finite = false;
-      out["runs"].push_back(run_one(*bm, st, o, t, t == thread_counts.front(), steps, finite));
-      all_finite = all_finite && finite;
+    for (int rep = 0; rep < o.repeats; ++rep)
+      for (std::size_t i = 0; i < thread_counts.size(); ++i)
+        reps[i].push_back(run_repeat(*bm, st, o, thread_counts[i], rep == 0 && i == 0, steps));
+    bool all_finite = true;
+    for (std::size_t i = 0; i < thread_counts.size(); ++i) {
+      out["runs"].push_back(summarise(*bm, reps[i], thread_counts[i], steps));
       const json& r = out["runs"].back();
+      all_finite = all_finite && r["finite"].get<bool>() && r["repeats_identical"].get<bool>();
       std::fprintf(stderr, "dem_scaling %s N=%zu bonds=%zu %s T=%d: %.3g s/step, %.3g bond-updates/s, %.0f B/particle, checksum %s\n",
-                   o.structure.c_str(), bm->disc.particles.n_particles(), bm->disc.bonds.n_bonds(), o.law.c_str(), t,
-                   r["median"]["wall_s_per_step"].get<double>(), r["median"]["bond_updates_per_s"].get<double>(),
-                   r["memory_bytes_per_particle"].get<double>(), r["checksum"].get<std::string>().c_str());
+                   o.structure.c_str(), bm->disc.particles.n_particles(), bm->disc.bonds.n_bonds(), o.law.c_str(),
+                   thread_counts[i], r["median"]["wall_s_per_step"].get<double>(),
+                   r["median"]["bond_updates_per_s"].get<double>(), r["memory_bytes_per_particle"].get<double>(),
+                   r["checksum"].get<std::string>().c_str());
     }
     out["steps"] = steps;
     if (thread_counts.size() > 1) {
