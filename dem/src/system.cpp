@@ -595,7 +595,9 @@ StepSums System::pass(bool do_kick, bool do_drift) {
     implicit->apply(gf_, spin_);
   }
   const long nblk = (np + kSumBlock - 1) / kSumBlock;
-#pragma omp parallel for schedule(static) num_threads(nt)
+  // Blocks dealt round-robin: the joints (numbered first, and more often general rotors than the members'
+  // symmetric tops) are spread over the threads instead of all landing on the first.
+#pragma omp parallel for schedule(static, 1) num_threads(nt)
   for (long k = 0; k < nblk; ++k) {
     double sums[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
     const long p1 = std::min(np, (k + 1) * kSumBlock);
