@@ -45,6 +45,20 @@ void run_steps(System& s, int n) {
   }
 }
 
+/// Step dt [s], Rayleigh alpha [1/s], beta [s] and the bond law of a test system.
+void set_up(System& s, double dt, double alpha, double beta, bool total) {
+  s.dt = dt;
+  s.mass_damping = alpha;
+  s.beta = beta;
+  s.total_law = total;
+}
+
+/// Displacements and angular momenta of a and b equal bit for bit.
+void expect_bit_identical(const System& a, const System& b, bool total) {
+  EXPECT_EQ(std::memcmp(a.u.data(), b.u.data(), sizeof(double) * a.u.size()), 0) << (total ? "total" : "incr");
+  EXPECT_EQ(std::memcmp(a.L.data(), b.L.data(), sizeof(double) * a.L.size()), 0) << (total ? "total" : "incr");
+}
+
 TEST(DemSystem, OneAndTwoThreadsAreBitIdentical) {
   const Eigen::Vector3d P(100.0, -300.0, 500.0);
   for (bool total : {false, true}) {
@@ -52,20 +66,14 @@ TEST(DemSystem, OneAndTwoThreadsAreBitIdentical) {
     const Discretization d = memdem::dem::discretize(m);
     const auto st = memdem::dem::stable_step(d, d.particles, 0.5, 1e-5);
     System a(m, d), b(m, d);
-    for (System* s : {&a, &b}) {
-      s->dt = 0.8 * st.dt;
-      s->mass_damping = 0.5;
-      s->beta = 1e-5;
-      s->total_law = total;
-    }
+    for (System* s : {&a, &b}) set_up(*s, 0.8 * st.dt, 0.5, 1e-5, total);
     a.threads = 1;
     b.threads = 2;
     b.parallel_minimum = 0;  // really split the 20 bonds over two threads
     run_steps(a, 2000);
     run_steps(b, 2000);
     EXPECT_GT(a.v.norm(), 0.0);
-    EXPECT_EQ(std::memcmp(a.u.data(), b.u.data(), sizeof(double) * a.u.size()), 0) << (total ? "total" : "incr");
-    EXPECT_EQ(std::memcmp(a.L.data(), b.L.data(), sizeof(double) * a.L.size()), 0) << (total ? "total" : "incr");
+    expect_bit_identical(a, b, total);
   }
 }
 
@@ -180,10 +188,7 @@ TEST(DemSystem, FusedKickDriftPassEqualsKickThenDrift) {
   for (bool total : {false, true}) {
     System a(m, d), b(m, d);
     for (System* s : {&a, &b}) {
-      s->dt = 0.8 * st.dt;
-      s->mass_damping = 0.3;
-      s->beta = 1e-6;
-      s->total_law = total;
+      set_up(*s, 0.8 * st.dt, 0.3, 1e-6, total);
       s->ground_direction = Eigen::Vector3d(1, 0, 0);
     }
     for (int k = 0; k < 300; ++k) {
@@ -196,8 +201,7 @@ TEST(DemSystem, FusedKickDriftPassEqualsKickThenDrift) {
       b.drift();
     }
     EXPECT_GT(a.L.norm(), 0.0);
-    EXPECT_EQ(std::memcmp(a.u.data(), b.u.data(), sizeof(double) * a.u.size()), 0) << (total ? "total" : "incr");
-    EXPECT_EQ(std::memcmp(a.L.data(), b.L.data(), sizeof(double) * a.L.size()), 0) << (total ? "total" : "incr");
+    expect_bit_identical(a, b, total);
   }
 }
 
