@@ -160,14 +160,18 @@ Discretization discretize(const model::Model& model) {
       B.types.push_back(t);
     }
     B.type[bi] = it->second;
-    const double L0 = B.types[static_cast<std::size_t>(it->second)].L0;
+    // Masses and inertias from the type's constants and frame, so that bonds of one type contribute bit for
+    // bit the same and the kind table below can compare exactly.
+    const BondType& type = B.types[static_cast<std::size_t>(it->second)];
+    const double L0 = type.L0;
 
     // (D1) half the bond mass to each end; (D2) bond-end inertia in the bond's principal axes.
     const double half = mat.density * sec.A * L0 / 2;
     const double slice = model.discretization.slice_inertia ? half * (L0 / 2) * (L0 / 2) / 3 : 0.0;
     const Eigen::Vector3d ihat(half * (sec.Iy + sec.Iz) / sec.A, half * sec.Iy / sec.A + slice,
                                half * sec.Iz / sec.A + slice);
-    const Eigen::Matrix3d Jg = bt.frame * ihat.asDiagonal() * bt.frame.transpose();
+    const Eigen::Matrix3d frame = type.frame0_q.toRotationMatrix();
+    const Eigen::Matrix3d Jg = frame * ihat.asDiagonal() * frame.transpose();
     for (int e : {bt.a, bt.b}) {
       mass[e] += half;
       J[e] += Jg;
@@ -179,15 +183,13 @@ Discretization discretize(const model::Model& model) {
   }
 
   // 3. (D3) Body frame = principal axes of each particle's inertia tensor: J_body is diagonal. Particles of
-  // equal mass and tensor to 1e-12 (round-off of the bond frames) share one kind, its first particle's.
+  // exactly equal mass and tensor share one kind (the key is everything a kind is made from, compared bit for
+  // bit: a scaled key once merged a tube with a solid circle of equal area, issue 13).
   P.kind.resize(np);
-  std::map<std::array<long long, 7>, int> kind_of;
+  std::map<std::array<double, 10>, int> kind_of;
   for (std::size_t i = 0; i < np; ++i) {
-    const double jmax = std::max(J[i].cwiseAbs().maxCoeff(), 1e-300);
-    std::array<long long, 7> key{};
-    key[0] = std::llround(std::log(std::max(mass[i], 1e-300)) * 1e12);
-    for (int r = 0, k = 1; r < 3; ++r)
-      for (int c = r; c < 3; ++c) key[static_cast<std::size_t>(k++)] = std::llround(J[i](r, c) / jmax * 1e12);
+    std::array<double, 10> key{mass[i]};
+    std::copy(J[i].data(), J[i].data() + 9, key.begin() + 1);
     auto it = kind_of.find(key);
     if (it == kind_of.end()) {
       ParticleKind pk;

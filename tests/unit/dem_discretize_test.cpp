@@ -103,6 +103,49 @@ TEST(DemDiscretization, InteriorParticleOfStraightMemberHasBondInertia) {
   EXPECT_NEAR(Jg(2, 2), rho * L0 * (s.Iy + s.Iz), kInertiaTolerance * expected[2]);
 }
 
+/// Two collinear 1 m steel members of equal area, a solid circle (d = 0.1 m) and a tube (d = 0.2 m, wall t
+/// chosen for the same area): equal particle masses, inertia tensors proportional but of different size.
+nlohmann::json equal_area_pair(bool tube_first) {
+  const double t = 0.013397459621556126;  // pi (0.2^2 - (0.2 - 2t)^2)/4 = pi 0.1^2/4
+  nlohmann::json circle = {{"id", "circle"}, {"shape", "circle"}, {"d", 0.1}};
+  nlohmann::json tube = {{"id", "tube"}, {"shape", "tube"}, {"d", 0.2}, {"t", t}};
+  const std::string first = tube_first ? "tube" : "circle", second = tube_first ? "circle" : "tube";
+  return {{"schema", "memdem-model/1"},
+          {"name", "equal_area_pair"},
+          {"materials", {{{"id", "steel"}, {"E", 210e9}, {"nu", 0.3}, {"density", 7850.0}}}},
+          {"sections", {circle, tube}},
+          {"nodes", {{{"id", "a"}, {"xyz", {0, 0, 0}}}, {{"id", "b"}, {"xyz", {1, 0, 0}}}, {{"id", "c"}, {"xyz", {2, 0, 0}}}}},
+          {"members",
+           {{{"id", "m1"}, {"nodes", {"a", "b"}}, {"section", first}, {"material", "steel"}},
+            {{"id", "m2"}, {"nodes", {"b", "c"}}, {"section", second}, {"material", "steel"}}}},
+          {"supports", {{{"node", "a"}, {"dofs", "fixed"}}}},
+          {"loads", {{{"node", "c"}, {"moment", {1000.0, 0, 0}}}}},
+          {"analysis", {{"type", "static"}, {"load_factors", {1.0}}}},
+          {"discretization", {{"dem", {{"particles_per_member", 11}}}, {"fem", {{"elements_per_member", 10}}}}},
+          {"stations", {{{"name", "tip"}, {"node", "c"}}}}};
+}
+
+TEST(DemDiscretization, ParticlesOfEqualMassButDifferentInertiaKeepTheirOwnKinds) {
+  // Issue 13 (1.1): the kind key once scaled the tensor by its largest entry, so the tube's particles took
+  // the circle's inertia (or the reverse, by member order) and compare's torsion C3 was 1.2-1.7.
+  for (bool tube_first : {false, true}) {
+    const Model m = from_doc(equal_area_pair(tube_first));
+    const Discretization d = memdem::dem::discretize(m);
+    for (std::size_t mi = 0; mi < m.n_members(); ++mi) {
+      const auto& sec = m.sections[m.members[mi].section];
+      const double rho = 7850.0, L0 = 0.1, polar = rho * L0 * (sec.Iy + sec.Iz);
+      const auto& chain = d.member_particles[mi];
+      for (std::size_t k = 1; k + 1 < chain.size(); ++k) {
+        const int p = chain[k];
+        EXPECT_NEAR(d.particles.mass(p), rho * sec.A * L0, kMassTolerance * rho * sec.A * L0);
+        const Eigen::Matrix3d R = d.particles.q0(p).toRotationMatrix();
+        const Eigen::Matrix3d Jg = R * d.particles.inertia(p).asDiagonal() * R.transpose();
+        EXPECT_NEAR(Jg(0, 0), polar, kInertiaTolerance * polar) << "member " << sec.id << ", particle " << p;
+      }
+    }
+  }
+}
+
 TEST(DemDiscretization, Bend45HasElevenParticlesOnTheArc) {
   const Model m = from_doc(memdem::model::generate_arc(memdem::model::bend45_options()));
   const Discretization d = memdem::dem::discretize(m);
