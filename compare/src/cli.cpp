@@ -53,21 +53,51 @@ std::filesystem::path out_dir(const ModelOptions& o, const model::Model& m) {
   return o.out.empty() ? std::filesystem::path("results") / m.name : std::filesystem::path(o.out);
 }
 
+/// validate: the model's own checks (schema, ranges, references, structure, size), then each solver's set-up
+/// checks for the solvers the model has a discretisation block for, so that a model validate passes is one
+/// every such solver accepts.
 int cmd_validate(const ModelOptions& o) {
   const nlohmann::json doc = model::read_model_json(o.model_file, overrides(o));
   const std::filesystem::path base = std::filesystem::path(o.model_file).parent_path();
-  const std::vector<Problem> problems = model::validate_model(doc, o.model_file, base);
-  if (!problems.empty()) {
-    for (const Problem& p : problems) std::cerr << p.str() << "\n";
-    std::cerr << o.model_file << ": " << problems.size() << " problem" << (problems.size() == 1 ? "" : "s")
-              << " found\n";
-    return 2;
+  std::vector<Problem> problems = model::validate_model(doc, o.model_file, base);
+  std::vector<std::string> notes;
+  if (problems.empty()) {
+    model::Model m = model::model_from_json(doc, o.model_file, base);
+    m.source_file = o.model_file;
+    const auto& d = m.discretization;
+    auto solver_check = [&](const char* solver, bool has_block, const std::function<void()>& check) {
+      if (!has_block) {
+        notes.push_back(std::string(solver) + ": not checked (no discretization." + solver + " block)");
+        return;
+      }
+      try {
+        check();
+      } catch (const InputError& e) {
+        for (Problem p : e.problems()) {
+          p.message = std::string("the ") + (solver[0] == 'd' ? "DEM" : "FEM") + " refuses it: " + p.message;
+          problems.push_back(p);
+        }
+      }
+    };
+    if (m.analysis.type == model::AnalysisType::modal)
+      notes.push_back("dem: not checked (a modal analysis is the FEM's: memdem modal)");
+    else
+      solver_check("dem", d.dem_particles_per_member > 0 || d.dem_max_spacing > 0, [&] { dem::check_model(m); });
+    if (problems.empty()) {
+      for (const std::string& n : notes) std::cout << o.model_file << ": " << n << "\n";
+      std::cout << o.model_file << ": valid model '" << m.name << "': " << m.n_nodes() << " nodes, " << m.n_members()
+                << " members, " << m.supports.size() << " supports, " << m.loads.size() << " loads, "
+                << m.stations.size() << " stations";
+      if (d.bond_law_auto)
+        std::cout << "; DEM bond law " << (d.bond_law == model::BondLaw::total ? "total (a section has Iy != Iz)"
+                                                                                : "incremental (every Iy = Iz)");
+      std::cout << "\n";
+      return 0;
+    }
   }
-  const model::Model m = model::model_from_json(doc, o.model_file, base);
-  std::cout << o.model_file << ": valid model '" << m.name << "': " << m.n_nodes() << " nodes, " << m.n_members()
-            << " members, " << m.supports.size() << " supports, " << m.loads.size() << " loads, "
-            << m.stations.size() << " stations\n";
-  return 0;
+  for (const Problem& p : problems) std::cerr << p.str() << "\n";
+  std::cerr << o.model_file << ": " << problems.size() << " problem" << (problems.size() == 1 ? "" : "s") << " found\n";
+  return 2;
 }
 
 int cmd_dem(const ModelOptions& o, int threads, const std::function<void()>& start_runtime) {
@@ -239,6 +269,9 @@ int run_cli(int argc, char** argv) {
   } catch (const NumericalError& e) {
     std::cerr << "numerical failure: " << e.what() << "\n";
     return 3;
+  } catch (const Interrupted& e) {
+    std::cerr << "memdem: " << e.what() << " (outputs so far are valid; summary status \"interrupted\")\n";
+    return 128 + e.signal();
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

@@ -5,10 +5,12 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <tuple>
 #include <sstream>
 
+#include "model/discretization_size.h"
 #include "model/errors.h"
 
 namespace memdem::dem {
@@ -18,8 +20,6 @@ namespace {
 /// Relative difference of Iy and Iz above which a section counts as unsymmetric (the incremental law of D7
 /// has one bending and one shear stiffness, so it cannot represent Iy != Iz).
 constexpr double kSymmetricSectionTolerance = 1e-9;
-/// Slack on L/s so that a length that is a multiple of the spacing up to rounding is not given an extra bond.
-constexpr double kSpacingSlack = 1e-9;
 
 std::string num(double x) {
   std::ostringstream os;
@@ -31,12 +31,13 @@ std::string num(double x) {
 }  // namespace
 
 int n_member_bonds(const model::Model& model, double length) {
-  const auto& d = model.discretization;
-  if (d.dem_particles_per_member > 0) return std::max(1, d.dem_particles_per_member - 1);
-  if (d.dem_max_spacing > 0)
-    return std::max(1, static_cast<int>(std::ceil(length / d.dem_max_spacing - kSpacingSlack)));
-  throw InputError(model.source_file, "discretization.dem",
-                   "neither particles_per_member nor max_spacing is given (expected exactly one)");
+  const std::int64_t nb = model::dem_member_bonds(model.discretization, length);
+  if (nb <= 0)
+    throw InputError(model.source_file, "discretization.dem",
+                     "neither particles_per_member nor max_spacing is given (expected exactly one)");
+  if (nb > std::numeric_limits<int>::max() / 2)  // validation refuses such models first (discretization_size.h)
+    throw InputError(model.source_file, "discretization.dem", "too many particles for one member (" + num(double(nb)) + ")");
+  return static_cast<int>(nb);
 }
 
 Discretization discretize(const model::Model& model) {

@@ -16,6 +16,7 @@
 #include "dem/stable_step.h"
 #include "dem/system.h"
 #include "model/errors.h"
+#include "model/run_control.h"
 #include "model/writers.h"
 
 namespace memdem::dem {
@@ -64,6 +65,22 @@ StationValue station_value(const System& s, const StationMap& m) {
 }
 
 nlohmann::json vec_json(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+/// The damping the run uses, resolved (omega0 "auto" already replaced by the modal value), full precision:
+/// enough to repeat the run from its summary.
+nlohmann::json damping_json(const model::Model& model) {
+  const auto& d = model.damping;
+  if (d.type != model::DampingType::rayleigh) return {{"type", "none"}};
+  nlohmann::json j{{"type", "rayleigh"},
+                   {"alpha_1_per_s", d.alpha},
+                   {"beta_s", d.beta},
+                   {"integration", d.integration == model::DampingIntegration::implicit_ ? "implicit" : "explicit"}};
+  if (d.xi > 0) {
+    j["xi"] = d.xi;
+    j["omega0_rad_s"] = d.omega0;
+  }
+  return j;
+}
 
 /// Nearest model node of a particle (its own node, or the closer end node of its member).
 std::string nearest_node(const model::Model& model, const Discretization& d, int p) {
@@ -278,13 +295,8 @@ void run_static(const model::Model& model, const Discretization& disc, System& s
 void run_dynamic(const model::Model& model, const Discretization& disc, System& sys, Outputs& out,
                  nlohmann::json& summary, Energy& energy, long& steps, bool vtk_on) {
   const auto& A = model.analysis;
-  check_masses(model, disc);
   double alpha = 0, beta = 0;
   if (model.damping.type == model::DampingType::rayleigh) {
-    if (model.damping.omega0_auto && !(model.damping.omega0 > 0))
-      throw InputError(model.source_file, "damping.omega0",
-                       "\"auto\" needs the fundamental frequency from a modal analysis, which the DEM does not "
-                       "run (value \"auto\"; expected omega0 in rad/s, or alpha and beta)");
     alpha = model.damping.alpha;
     beta = model.damping.beta;
   }
@@ -351,7 +363,7 @@ void run_dynamic(const model::Model& model, const Discretization& disc, System& 
   sys.evaluate_bonds();
   out.history(0.0, sys);
   if (vtk_on) out.snapshot(0.0, sys);
-  double next_hist = out_dt, next_vtk = vtk_dt;
+  model::OutputSchedule hist_times(out_dt), vtk_times(vtk_on ? vtk_dt : 0.0);
   const auto t0 = Clock::now();
   auto last_progress = t0;
   for (long n = 0; n < n_steps; ++n) {
@@ -379,13 +391,19 @@ void run_dynamic(const model::Model& model, const Discretization& disc, System& 
                            " at particle " + std::to_string(p) + " (nearest node '" +
                            nearest_node(model, disc, p) + "'); dt = " + sci(dt) + " s, stable " + sci(st.dt) + " s");
     }
-    if (t1 >= next_hist - 1e-9 * dt || n + 1 == n_steps) {
+    const bool row_due = hist_times.due(t1, 1e-9 * dt) || n + 1 == n_steps;
+    if (row_due) {
       out.history(t1, sys);
-      while (next_hist <= t1 + 1e-9 * dt) next_hist += out_dt;
+      hist_times.advance(t1, 1e-9 * dt);
     }
-    if (vtk_on && vtk_dt > 0 && (t1 >= next_vtk - 1e-9 * dt)) {
+    if (vtk_times.due(t1, 1e-9 * dt)) {
       out.snapshot(t1, sys);
-      while (next_vtk <= t1 + 1e-9 * dt) next_vtk += vtk_dt;
+      vtk_times.advance(t1, 1e-9 * dt);
+    }
+    if (model::stop_signal() != 0) {  // SIGINT / SIGTERM: stop at this step boundary, outputs stay valid
+      if (!row_due) out.history(t1, sys);
+      summary["time_reached_s"] = t1;
+      model::check_stop("at t = " + sci(t1) + " s, step " + std::to_string(n + 1) + " of " + std::to_string(n_steps));
     }
     if (seconds_since(last_progress) > kProgressInterval) {
       last_progress = Clock::now();
@@ -399,7 +417,17 @@ void run_dynamic(const model::Model& model, const Discretization& disc, System& 
   energy.strain = sys.strain_energy();
 }
 
+/// The input checks of a run that need the discretisation but no analysis (InputError).
+void check_input(const model::Model& model, const Discretization& disc) {
+  if (model.analysis.type == model::AnalysisType::modal)
+    throw InputError(model.source_file, "analysis.type",
+                     "the DEM runs static and dynamic analyses only (value \"modal\"; use the FEM: memdem modal)");
+  if (model.analysis.type == model::AnalysisType::dynamic) check_masses(model, disc);
+}
+
 }  // namespace
+
+void check_model(const model::Model& model) { check_input(model, discretize(model)); }
 
 nlohmann::json run(const model::Model& model, const RunOptions& options) {
   const auto t0 = Clock::now();
@@ -418,8 +446,12 @@ nlohmann::json run(const model::Model& model, const RunOptions& options) {
                          {"dt_stable", nullptr},
                          {"dt_stable_undamped", nullptr},
                          {"omega_max", nullptr}};
-  spdlog::info("dem: model '{}': {} particles, {} bonds, {} bond law, beam theory {}", model.name,
-               disc.particles.n_particles(), disc.bonds.n_bonds(), total ? "total" : "incremental",
+  const char* law_source = !model.discretization.bond_law_auto ? "given"
+                           : total ? "chosen: a member section has Iy != Iz (D9)"
+                                   : "chosen: every member section has Iy = Iz (D7)";
+  summary["bond_law_source"] = law_source;
+  spdlog::info("dem: model '{}': {} particles, {} bonds, {} bond law ({}), beam theory {}", model.name,
+               disc.particles.n_particles(), disc.bonds.n_bonds(), total ? "total" : "incremental", law_source,
                model.discretization.beam_theory == model::BeamTheory::timoshenko ? "timoshenko" : "euler_bernoulli");
   System sys(model, disc);
   sys.threads = options.threads;
@@ -428,11 +460,24 @@ nlohmann::json run(const model::Model& model, const RunOptions& options) {
   Energy energy;
   long steps = 0;
   const bool is_static = model.analysis.type == model::AnalysisType::static_;
-  if (model.analysis.type == model::AnalysisType::modal)
-    throw InputError(model.source_file, "analysis.type",
-                     "the DEM runs static and dynamic analyses only (value \"modal\"; use the FEM: memdem modal)");
+  check_input(model, disc);  // refused before anything is written
+  if (model.damping.type == model::DampingType::rayleigh && model.damping.omega0_auto && !(model.damping.omega0 > 0))
+    throw InputError(model.source_file, "damping.omega0",
+                     "\"auto\" needs the fundamental frequency from a modal analysis, which the DEM does not "
+                     "run (value \"auto\"; expected omega0 in rad/s, or alpha and beta; memdem dem and compare "
+                     "resolve it with the FEM)");
   summary["analysis"] = is_static ? "static" : "dynamic";
+  summary["model_file"] = model.source_file;
+  summary["threads"] = options.threads;
+  summary["damping"] = damping_json(model);
+  if (model.ground_motion)
+    summary["ground_motion"] = {{"file", model.ground_motion->file},
+                                {"dt_s", model.ground_motion->dt},
+                                {"scale", model.ground_motion->scale},
+                                {"direction", vec_json(model.ground_motion->direction)},
+                                {"duration_s", model.ground_motion->duration}};
   const bool vtk_on = model.output.vtk_interval > 0;
+  model::RunFolder folder(dir, summary);
   Outputs out(model, disc, dir, vtk_on);
   auto finish = [&](const std::string& status, const std::string& message) {
     summary["status"] = status;
@@ -440,7 +485,7 @@ nlohmann::json run(const model::Model& model, const RunOptions& options) {
     summary["steps"] = steps;
     summary["wall_time_s"] = seconds_since(t0);
     summary["energy"] = energy.json();
-    model::write_json_atomic(dir / "summary.json", summary);
+    folder.write_summary(summary);
   };
   try {
     if (is_static) {
@@ -461,6 +506,15 @@ nlohmann::json run(const model::Model& model, const RunOptions& options) {
     }
   } catch (const NumericalError& e) {
     finish("failed", e.what());
+    throw;
+  } catch (const Interrupted& e) {
+    finish("interrupted", e.what());
+    throw;
+  } catch (const std::exception& e) {  // I/O (full disk): record it where possible, then report it
+    try {
+      finish("failed", e.what());
+    } catch (const std::exception&) {
+    }
     throw;
   }
   finish("ok", "");

@@ -1,5 +1,8 @@
 /// CSV time histories (HistoryWriter) and the round-trip number format shared by the writers.
 
+#include <stdio_ext.h>
+#include <unistd.h>
+
 #include <charconv>
 #include <cmath>
 #include <cerrno>
@@ -52,6 +55,7 @@ HistoryWriter::HistoryWriter(const std::filesystem::path& file, std::vector<std:
     file_ = nullptr;
     throw io_error("cannot write", path_, err);
   }
+  committed_ = static_cast<long>(header.size());
   line_.reserve(columns_.size() * 25);
 }
 
@@ -64,7 +68,8 @@ HistoryWriter::HistoryWriter(HistoryWriter&& other) noexcept
       columns_(std::move(other.columns_)),
       file_(std::exchange(other.file_, nullptr)),
       line_(std::move(other.line_)),
-      n_rows_(other.n_rows_) {}
+      n_rows_(other.n_rows_),
+      committed_(other.committed_) {}
 
 HistoryWriter& HistoryWriter::operator=(HistoryWriter&& other) noexcept {
   if (this != &other) {
@@ -74,6 +79,7 @@ HistoryWriter& HistoryWriter::operator=(HistoryWriter&& other) noexcept {
     file_ = std::exchange(other.file_, nullptr);
     line_ = std::move(other.line_);
     n_rows_ = other.n_rows_;
+    committed_ = other.committed_;
   }
   return *this;
 }
@@ -96,8 +102,15 @@ void HistoryWriter::write_row(const double* values, std::size_t n) {
     }
   }
   line_ += '\n';
-  if (std::fwrite(line_.data(), 1, line_.size(), file_) != line_.size() || std::fflush(file_) != 0)
-    throw io_error("cannot write", path_, errno);
+  if (std::fwrite(line_.data(), 1, line_.size(), file_) != line_.size() || std::fflush(file_) != 0) {
+    const int err = errno;
+    // Drop what stdio still holds and cut the partial row off: the file ends with the last whole row.
+    __fpurge(file_);
+    std::clearerr(file_);
+    if (::ftruncate(::fileno(file_), committed_) == 0) std::fseek(file_, committed_, SEEK_SET);
+    throw io_error("cannot write", path_, err);
+  }
+  committed_ += static_cast<long>(line_.size());
   ++n_rows_;
 }
 

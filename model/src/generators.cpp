@@ -48,6 +48,18 @@ void require_count(const std::string& kind, const std::string& option, int v, in
                "must be an integer >= " + std::to_string(min) + " (value " + std::to_string(v) + ")");
 }
 
+/// Largest generated model [nodes]: its JSON text is about 100 B per node plus 3 members per node, so 1e6 nodes
+/// is a 0.5 GB file; larger structures need a dedicated script, not a test-structure generator.
+constexpr double kMaxGeneratedNodes = 1e6;
+
+/// Refuses, before anything is allocated, a model of `nodes` nodes (counted in double: no overflow).
+void require_size(const std::string& kind, const std::string& options, double nodes) {
+  if (nodes > kMaxGeneratedNodes)
+    bad_option(kind, options,
+               "the structure would have " + fmt(nodes) + " nodes (expected at most " + fmt(kMaxGeneratedNodes) +
+                   " for a generated model, about " + fmt(nodes * 400 / 1e9) + " GB of JSON)");
+}
+
 Eigen::Vector3d unit_vector(const std::string& kind, const std::string& option,
                             const Eigen::Vector3d& v) {
   for (int i = 0; i < 3; ++i) require_finite(kind, option, v[i]);
@@ -361,6 +373,7 @@ json generate_cantilever(const CantileverOptions& o) {
   const std::string kind = "cantilever";
   require_positive(kind, "length", o.length, "length");
   require_count(kind, "segments", o.segments, 1);
+  require_size(kind, "segments", o.segments + 1.0);
   require_finite_vector(kind, "origin", o.origin);
   require_finite_vector(kind, "tip-force", o.tip_force);
   require_finite_vector(kind, "tip-moment", o.tip_moment);
@@ -498,6 +511,7 @@ json generate_frame(const FrameOptions& o) {
   require_count(kind, "bays-x", o.bays_x, 1);
   require_count(kind, "bays-y", o.bays_y, 1);
   require_count(kind, "storeys", o.storeys, 1);
+  require_size(kind, "bays-x, bays-y, storeys", (o.bays_x + 1.0) * (o.bays_y + 1.0) * (o.storeys + 1.0));
   require_positive(kind, "bay-width-x", o.bay_width_x, "length");
   require_positive(kind, "bay-width-y", o.bay_width_y, "length");
   require_positive(kind, "storey-height", o.storey_height, "length");
@@ -575,6 +589,7 @@ void check_dome(const K6DomeOptions& o) {
     bad_option(kind, "rise",
                "rise above a hemisphere (value " + fmt(o.rise) + "; expected (0, span/2 = " + fmt(o.span / 2) + "])");
   require_count(kind, "rings", o.rings, 1);
+  require_size(kind, "rings", 1 + 3.0 * o.rings * (o.rings + 1.0));
   if (o.spacing != "equal_arc" && o.spacing != "equal_plan")
     bad_option(kind, "spacing", "unknown ring spacing (value \"" + o.spacing + "\"; expected equal_arc or equal_plan)");
 }

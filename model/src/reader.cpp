@@ -64,6 +64,30 @@ std::string path_prefix(const std::vector<PathStep>& steps, std::size_t upto) {
   return s;
 }
 
+/// Nesting deeper than this is refused while parsing: a model file nests about 5 levels, and deeper documents
+/// would overflow the stack of the recursive printers and destructors (a 100000-deep array once crashed).
+constexpr std::size_t kMaxJsonDepth = 256;
+
+struct TooDeep {
+  std::size_t depth;
+};
+
+/// json::parse with the depth limit (throws TooDeep, or json::parse_error / json::exception as parse does).
+json parse_limited(const std::string& text) {
+  const json::parser_callback_t cb = [](int depth, json::parse_event_t event, json&) {
+    if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
+        static_cast<std::size_t>(depth) >= kMaxJsonDepth)
+      throw TooDeep{static_cast<std::size_t>(depth) + 1};
+    return true;
+  };
+  return json::parse(text, cb);
+}
+
+std::string too_deep_message(const TooDeep& e) {
+  return "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (value depth " +
+         std::to_string(e.depth) + " reached; expected a model document, which nests about 5 levels)";
+}
+
 /// Optional objects of the schema that `--set` may create when the file leaves them out
 /// (e.g. `--set output.vtk_interval=0.01`); validation then judges what was set.
 constexpr const char* kOptionalBlocks[] = {"units",          "output",           "damping",
@@ -93,9 +117,14 @@ void apply_override(json& doc, const Override& o, const std::string& file) {
   }
   json value;
   try {
-    value = json::parse(o.value);
+    value = parse_limited(o.value);
   } catch (const json::parse_error&) {
     value = o.value;  // not JSON: a string
+  } catch (const TooDeep& e) {
+    throw InputError(file, where, too_deep_message(e));
+  } catch (const json::exception&) {  // a number literal beyond double range (1e400)
+    throw InputError(file, where, "number out of range (value " + o.value +
+                                      "; expected a finite number within double range, about 1.8e308)");
   }
   json* cur = &doc;
   for (std::size_t k = 0; k < steps.size(); ++k) {
@@ -162,7 +191,9 @@ nlohmann::json read_model_json(const std::filesystem::path& file, const std::vec
   const std::string text = ss.str();
   json doc;
   try {
-    doc = json::parse(text);
+    doc = parse_limited(text);
+  } catch (const TooDeep& e) {
+    throw InputError(name, "", too_deep_message(e));
   } catch (const json::parse_error& e) {
     // e.byte is the 1-based position of the offending character: report line and column.
     std::size_t line = 1, column = 1;

@@ -14,6 +14,8 @@
 #include "model/ground_motion_io.h"
 #include "model/reader.h"
 #include "model/sections.h"
+#include "model/discretization_size.h"
+#include "model/structure_check.h"
 #include "model/units.h"
 
 namespace memdem::model {
@@ -33,6 +35,11 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kStandardGravity = 9.80665;
 /// Members shorter than this fraction of the model size are zero-length (doc/model-schema.md).
 constexpr double kZeroLength = 1e-12;
+/// Longest model name (it names the output folder; file systems take 255 bytes per name).
+constexpr std::size_t kMaxNameLength = 100;
+/// Relative difference of Iy and Iz above which a section is unsymmetric for the incremental bond law (the
+/// same bound as dem/src/discretize.cpp).
+constexpr double kSymmetricSection = 1e-9;
 /// Angle [rad] within which a direction counts as parallel to the member axis (orientation rules).
 constexpr double kParallelAngle = 1e-6;
 
@@ -87,6 +94,11 @@ class Builder {
     discretization(m);
     stations(m);
     output(m);
+    // Whole-structure checks only on an otherwise valid model (a broken member list would cascade).
+    if (c_.problems().empty()) {
+      for (const Problem& pr : check_discretization_size(m, c_.file())) c_.fail(pr.path, pr.message);
+      for (const Problem& pr : check_structure(m, c_.file())) c_.fail(pr.path, pr.message);
+    }
     return c_.problems();
   }
 
@@ -132,9 +144,13 @@ class Builder {
     if (const auto s = c_.string(doc_, "", "schema", true); s && *s != kSchema)
       c_.fail("schema", "unsupported schema (value \"" + *s + "\"; expected \"" + kSchema + "\")");
     if (const auto n = c_.string(doc_, "", "name", true)) {
-      static const std::regex name_re("[A-Za-z0-9_.-]+");
-      if (!std::regex_match(*n, name_re))
-        c_.fail("name", "invalid name (value \"" + *n + "\"; expected letters, digits, _ . - only)");
+      // The name is the default output folder results/<name>: it must be a plain folder name (not "." or
+      // "..", which leave results/) of a length every file system takes.
+      static const std::regex name_re("[A-Za-z0-9_][A-Za-z0-9_.-]*");
+      if (!std::regex_match(*n, name_re) || n->size() > kMaxNameLength)
+        c_.fail("name", "invalid name (value \"" + (n->size() > 80 ? n->substr(0, 77) + "..." : *n) +
+                            "\"; expected letters, digits, _ . - only, starting with a letter, digit or _, at most " +
+                            std::to_string(kMaxNameLength) + " characters)");
       m.name = *n;
     }
     if (const auto d = c_.string(doc_, "", "description", false)) m.description = *d;
@@ -739,6 +755,16 @@ class Builder {
       s.damping_matrix = *v == 0 ? FemSettings::DampingMatrix::initial : FemSettings::DampingMatrix::tangent;
   }
 
+  /// The first section used by a member with Iy != Iz (relative 1e-9), if any.
+  static std::optional<int> unsymmetric_section(const Model& m) {
+    for (const Member& mem : m.members) {
+      if (mem.section < 0) continue;
+      const Section& s = m.sections[mem.section];
+      if (std::abs(s.Iy - s.Iz) > kSymmetricSection * std::max(s.Iy, s.Iz)) return mem.section;
+    }
+    return std::nullopt;
+  }
+
   void discretization(Model& m) {
     const std::string p = "discretization";
     const json* d = c_.field(doc_, "", "discretization", true, "an object");
@@ -757,8 +783,19 @@ class Builder {
           ds.dem_particles_per_member = static_cast<int>(*v);
         if (const auto v = c_.number(*dem, q, "max_spacing", Quantity::length, Range::positive(), false))
           ds.dem_max_spacing = *v;
-        if (const auto v = c_.choice(*dem, q, "bond_law", {"incremental", "total"}, false))
+        if (const auto v = c_.choice(*dem, q, "bond_law", {"incremental", "total"}, false)) {
           ds.bond_law = *v == 0 ? BondLaw::incremental : BondLaw::total;
+          if (ds.bond_law == BondLaw::incremental)
+            if (const auto bad = unsymmetric_section(m))
+              c_.fail(at(q, "bond_law"),
+                      "the incremental law (D7) needs Iy = Iz, but section \"" + m.sections[*bad].id + "\" has Iy = " +
+                          format_number(m.sections[*bad].Iy) + " m^4, Iz = " + format_number(m.sections[*bad].Iz) +
+                          " m^4 (value \"incremental\"; expected \"total\" (D9), or no bond_law: the total law is "
+                          "then chosen for such sections)");
+        } else {
+          ds.bond_law_auto = true;
+          ds.bond_law = unsymmetric_section(m) ? BondLaw::total : BondLaw::incremental;
+        }
         if (const auto v = c_.boolean(*dem, q, "slice_inertia", false)) ds.slice_inertia = *v;
       }
     }

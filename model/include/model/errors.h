@@ -1,5 +1,6 @@
 #pragma once
-/// Error types shared by every part of memdem: bad input (exit 2) and numerical failure (exit 3).
+/// Error types shared by every part of memdem: bad input (exit 2), numerical failure (exit 3), a run stopped
+/// by a signal (exit 128 + signal).
 
 #include <stdexcept>
 #include <string>
@@ -25,6 +26,17 @@ class InputError : public std::runtime_error {
 
  private:
   std::vector<Problem> problems_;
+};
+
+/// The run was stopped by SIGINT or SIGTERM (model/run_control.h) at a step boundary: the outputs written so
+/// far are valid and the summary says "interrupted". The program exits with 128 + the signal (130, 143).
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(int signal, const std::string& what) : std::runtime_error(what), signal_(signal) {}
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
 };
 
 /// Numerical failure (unstable time step, divergence, NaN, Newton not converged): where and when.

@@ -148,6 +148,9 @@ struct Discretization {
   int dem_particles_per_member = 0;  ///< > 0 if given (counts both end particles)
   double dem_max_spacing = 0;        ///< [m], > 0 if given
   BondLaw bond_law = BondLaw::incremental;
+  /// bond_law was not given: chosen by the rule incremental if every member section has Iy = Iz (D7 has one
+  /// bending and one shear stiffness), else total (D9).
+  bool bond_law_auto = false;
   bool slice_inertia = false;
   int fem_elements_per_member = 0;   ///< > 0 if given
   double fem_max_element_length = 0; ///< [m], > 0 if given

@@ -30,8 +30,37 @@ void write_json_atomic(const std::filesystem::path& file, const nlohmann::json& 
 /// for non-finite values.
 std::string format_double(double x);
 
+/// The folder of one solver run (e.g. OUT/dem), owned by the run for the object's lifetime:
+/// - locked (flock on `.lock` in the folder, which holds the owner's pid): a second run into the same folder is
+///   refused with InputError (exit 2) instead of mixing its rows and summary with the first run's;
+/// - the outputs of an earlier run (`outputs`: files or folders relative to the folder) are removed first, so
+///   no stale summary, history or VTK series sits beside the new ones;
+/// - summary.json is written at once with the caller's summary and status "running", and replaced by the
+///   run's final summary (write_summary), so an interrupted or killed run never leaves an "ok" behind.
+class RunFolder {
+ public:
+  /// The files a solver run writes: summary.json, history.csv, energy.csv, series.pvd, vtk/.
+  static const std::vector<std::string>& default_outputs();
+
+  RunFolder(std::filesystem::path dir, const nlohmann::json& summary,
+            const std::vector<std::string>& outputs = default_outputs());
+  ~RunFolder();
+  RunFolder(const RunFolder&) = delete;
+  RunFolder& operator=(const RunFolder&) = delete;
+
+  const std::filesystem::path& path() const { return dir_; }
+  /// Writes summary.json atomically; on a full disk (no room for the temporary copy) it overwrites the file in
+  /// place, so that the final status is recorded wherever possible. Throws std::runtime_error if neither works.
+  void write_summary(const nlohmann::json& summary) const;
+
+ private:
+  std::filesystem::path dir_;
+  int lock_fd_ = -1;
+};
+
 /// A CSV time history: one header row of column names (carrying units, e.g. `time_s,tip.ux_m`), then one row
-/// per call of write_row in full double precision (shortest round-trip), flushed after every row.
+/// per call of write_row in full double precision (shortest round-trip), flushed after every row. A row that
+/// cannot be written whole (full disk) is cut off again: the file always ends with a complete row.
 class HistoryWriter {
  public:
   /// Creates the parent folders and the file (truncating it) and writes the header row. Column names must be
@@ -65,6 +94,7 @@ class HistoryWriter {
   std::FILE* file_ = nullptr;
   std::string line_;  ///< reused row buffer
   std::size_t n_rows_ = 0;
+  long committed_ = 0;  ///< file size after the last complete row [bytes]
 };
 
 /// A named field of a VTK snapshot: a non-owning view of n_tuples x n_components doubles, components

@@ -1,0 +1,169 @@
+// The program under signals, stale folders, tiny output intervals and structures it must refuse (issue 13,
+// sections 2.4-2.5 and 3). These run the real program: a signal handler, a lock or a summary file is only
+// tested when a process owns it.
+
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_test_util.h"
+
+namespace fs = std::filesystem;
+using memdem::testing::read_text;
+using memdem::testing::run_memdem;
+using memdem::testing::scratch_dir;
+
+extern char** environ;
+
+namespace {
+
+const std::string kModels = MEMDEM_SOURCE_DIR "/data/models/";
+/// Longest a test waits for a run to write its first rows or to stop after a signal [s].
+constexpr double kPatience = 60;
+
+/// Starts `memdem ARGS...` in `dir` (stdout/stderr into files), returns its pid.
+pid_t spawn_memdem(const std::vector<std::string>& args, const fs::path& dir) {
+  std::vector<std::string> argv_s{MEMDEM_EXE};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, (dir / "stdout.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, (dir / "stderr.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none;  // the test runner may ignore SIGINT (a background job): give the child default dispositions
+  sigemptyset(&none);
+  sigset_t all;
+  sigfillset(&all);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &all);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, MEMDEM_EXE, &fa, &attr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  return rc == 0 ? pid : -1;
+}
+
+/// Number of lines of a file (0 if it does not exist).
+long lines_of(const fs::path& p) {
+  std::ifstream in(p);
+  long n = 0;
+  std::string s;
+  while (std::getline(in, s)) ++n;
+  return n;
+}
+
+/// Runs a long bend45 dynamic DEM run into `out`, sends `sig` once it has written `rows` history rows, and
+/// returns the exit status (-1 if it did not stop in time).
+int interrupt_run(const fs::path& dir, const fs::path& out, int sig, long rows) {
+  const pid_t pid = spawn_memdem({"dem", kModels + "bend45_dynamic.json", "--set", "analysis.duration=1000", "-o",
+                                  out.string()}, dir);
+  if (pid < 0) return -2;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto waited = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  while (lines_of(out / "dem" / "history.csv") < rows && waited() < kPatience)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ::kill(pid, sig);
+  int status = 0;
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (waited() > 2 * kPatience) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1000 + WTERMSIG(status);
+}
+
+}  // namespace
+
+TEST(CliRunControl, SigintStopsTheRunWithAnInterruptedSummaryAndWholeRows) {
+  // Red team Part 3: SIGINT ended the process at once, with no message and no summary.json.
+  const fs::path dir = scratch_dir("sigint");
+  EXPECT_EQ(interrupt_run(dir, dir / "out", SIGINT, 50), 130);
+  const auto s = nlohmann::json::parse(read_text(dir / "out" / "dem" / "summary.json"));
+  EXPECT_EQ(s.at("status"), "interrupted");
+  EXPECT_GT(s.at("time_reached_s").get<double>(), 0.0);
+  EXPECT_NE(s.at("message").get<std::string>().find("SIGINT"), std::string::npos);
+  const std::string hist = read_text(dir / "out" / "dem" / "history.csv");
+  ASSERT_FALSE(hist.empty());
+  EXPECT_EQ(hist.back(), '\n');
+  EXPECT_NE(read_text(dir / "stderr.txt").find("interrupted by SIGINT"), std::string::npos);
+}
+
+TEST(CliRunControl, SigtermOfAReRunLeavesNoStaleOkSummary) {
+  // Red team 5a: an interrupted re-run left the previous "ok" summary beside the new, partial history.
+  const fs::path dir = scratch_dir("sigterm_rerun");
+  ASSERT_EQ(run_memdem("dem " + kModels + "bend45_dynamic.json --set analysis.duration=0.002 -o out", dir).status, 0);
+  ASSERT_EQ(nlohmann::json::parse(read_text(dir / "out" / "dem" / "summary.json")).at("status"), "ok");
+  EXPECT_EQ(interrupt_run(dir, dir / "out", SIGTERM, 20), 143);
+  EXPECT_EQ(nlohmann::json::parse(read_text(dir / "out" / "dem" / "summary.json")).at("status"), "interrupted");
+}
+
+TEST(CliRunControl, ASecondRunIntoTheSameFolderIsRefused) {
+  // Red team 5d: two runs into one folder both exited 0 and mixed their rows.
+  const fs::path dir = scratch_dir("two_writers");
+  const pid_t first = spawn_memdem({"dem", kModels + "bend45_dynamic.json", "--set", "analysis.duration=1000", "-o",
+                                    (dir / "out").string()}, dir);
+  ASSERT_GT(first, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (lines_of(dir / "out" / "dem" / "history.csv") < 5 &&
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < kPatience)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const fs::path dir2 = dir / "second";
+  const auto r = run_memdem("dem " + kModels + "bend45_dynamic.json --set analysis.duration=0.002 -o ../out", dir2);
+  ::kill(first, SIGINT);
+  int status = 0;
+  ::waitpid(first, &status, 0);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("in use by another memdem run"), std::string::npos) << r.err;
+}
+
+TEST(CliRunControl, AnOutputIntervalFarBelowTheStepEndsWithOneRowPerStep) {
+  // Red team F31 / F32: an output or VTK interval of 1e-30 s never finished.
+  const fs::path dir = scratch_dir("tiny_interval");
+  const auto r = run_memdem("dem " + kModels + "bend45_dynamic.json --set analysis.duration=0.0005 "
+                            "--set analysis.output_interval=1e-30 --set output.vtk_interval=1e-30 -o out", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto s = nlohmann::json::parse(read_text(dir / "out" / "dem" / "summary.json"));
+  EXPECT_EQ(lines_of(dir / "out" / "dem" / "history.csv"), s.at("steps").get<long>() + 2);  // header, t = 0
+}
+
+TEST(CliRunControl, AMechanismIsRefusedByEveryCommandBeforeAnyOutput) {
+  // Red team D23: validate 0, then DEM 27 s of relaxation and exit 3, FEM exit 3 "singular tangent?".
+  const fs::path dir = scratch_dir("mechanism");
+  for (const char* cmd : {"validate", "dem", "fem", "compare"}) {
+    const std::string out = std::string(cmd) == "validate" ? "" : " -o out";
+    const auto r = run_memdem(std::string(cmd) + " " + kModels + "cantilever.json --set supports[0].dofs=pinned" + out, dir);
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("mechanism"), std::string::npos) << cmd << ": " << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(CliRunControl, ANonSquareRectangleRunsWithTheTotalLawChosenAndSaidSo) {
+  // Red team C07 / newcomer friction 1: the default law refused every non-square rectangle.
+  const fs::path dir = scratch_dir("rectangle");
+  const auto r = run_memdem("dem " + kModels + "cantilever.json --set sections[0].h=0.04 -o out", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto s = nlohmann::json::parse(read_text(dir / "out" / "dem" / "summary.json"));
+  EXPECT_EQ(s.at("bond_law"), "total");
+  EXPECT_NE(s.at("bond_law_source").get<std::string>().find("Iy != Iz"), std::string::npos);
+}
