@@ -18,11 +18,13 @@ namespace {
 constexpr double kSpacingSlack = 1e-9;
 /// Largest count the solvers index with `int`.
 constexpr double kMaxIndex = static_cast<double>(std::numeric_limits<int>::max());
-/// Peak bytes per DEM particle with its bonds: the run measured 333-386 B at 1e6 particles (doc/performance.md),
-/// the discretisation's temporaries (bond frames, per-particle inertia tensors) about as much again.
-constexpr double kDemBytesPerParticle = 800;
-/// Peak bytes per FEM element (deal.II sparsity, matrices, UMFPACK factors, per-element 12 x 12 blocks).
-constexpr double kFemBytesPerElement = 20000;
+/// Peak bytes per DEM particle with its bonds: stepping takes 333-386 B at 1e6 particles (doc/performance.md); at
+/// set-up the discretisation's temporaries and the stable-step Lanczos basis (<= 256 MB) add to it: a
+/// 500 000-particle cantilever peaked at 489 MB RSS, 820 B per particle above the program's 80 MB.
+constexpr double kDemBytesPerParticle = 1000;
+/// Peak bytes per FEM element (deal.II sparsity, matrices, UMFPACK factors, per-element 12 x 12 blocks): a
+/// 20000-element cantilever peaked at 524 MB RSS, 22 KB per element above the program's 80 MB.
+constexpr double kFemBytesPerElement = 25000;
 /// Share of physical memory a run may use by default.
 constexpr double kDefaultMemoryShare = 0.8;
 
@@ -129,9 +131,9 @@ std::vector<Problem> check_discretization_size(const Model& m, const std::string
                                      bytes(limit) + ": " + how + ")"});
   };
   check("discretization.dem", "DEM particles", static_cast<double>(s.dem_particles), dem_memory_estimate(s),
-        "estimate: 800 B per particle with its bonds");
+        "estimate: 1000 B per particle with its bonds");
   check("discretization.fem", "FEM elements", static_cast<double>(s.fem_elements), fem_memory_estimate(s),
-        "estimate: 20 KB per element");
+        "estimate: 25 KB per element");
   return out;
 }
 
