@@ -167,3 +167,26 @@ TEST(CliRunControl, ANonSquareRectangleRunsWithTheTotalLawChosenAndSaidSo) {
   EXPECT_EQ(s.at("bond_law"), "total");
   EXPECT_NE(s.at("bond_law_source").get<std::string>().find("Iy != Iz"), std::string::npos);
 }
+
+TEST(CliRunControl, AutoDampingIsBitIdenticalForAnyThreadCountEvenWithAThreadedBlas) {
+  // Red team 8 / issue 13 (1.4): with OpenBLAS behind libblas.so.3 the FEM modal analysis that resolves omega0
+  // "auto" summed by thread, so the DEM history of k6_dome_impact differed between 1 and 2 threads. Run it under
+  // OpenBLAS when the machine has it (Debian libopenblas0-pthread), else under whatever BLAS is installed.
+  const std::string openblas = "/usr/lib/x86_64-linux-gnu/openblas-pthread";
+  const std::string lib = fs::exists(openblas + "/libblas.so.3") ? "LD_LIBRARY_PATH=" + openblas + " " : "";
+  const fs::path dir = scratch_dir("threads_auto_damping");
+  std::string hist[2];
+  double omega0[2] = {0, 0};
+  for (int t = 1; t <= 2; ++t) {
+    const std::string out = "t" + std::to_string(t);
+    const std::string cmd = "cd '" + dir.string() + "' && " + lib + "OMP_NUM_THREADS=" + std::to_string(t) + " '" +
+                            MEMDEM_EXE "' -q dem " + kModels + "k6_dome_impact.json --set analysis.duration=0.0005 -o " +
+                            out + " > /dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    hist[t - 1] = read_text(dir / out / "dem" / "history.csv");
+    omega0[t - 1] = nlohmann::json::parse(read_text(dir / out / "dem" / "summary.json"))
+                        .at("damping").at("omega0_rad_s").get<double>();
+  }
+  EXPECT_EQ(omega0[0], omega0[1]);
+  EXPECT_TRUE(hist[0] == hist[1]) << "histories differ between 1 and 2 threads" << (lib.empty() ? "" : " (OpenBLAS)");
+}
