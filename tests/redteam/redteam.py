@@ -16,6 +16,7 @@ Classes of a run (worst first):
   MESSAGE      right status, but the output does not match the message pattern (or matches a forbidden one)
   SLOW         right status, but later than the case's `prompt` bound (cases the issue wants answered promptly)
   SKIPPED      could not be run here (e.g. no tmpfs mount without root)
+  ERROR        the harness could not build the case
   OK
 Exit status of this script: 1 if any CRASH, HANG, WRONG EXIT, WRONG OUTPUT or SLOW (and MESSAGE with
 --strict-messages), else 0; 2 for bad use of the script itself.
@@ -201,14 +202,6 @@ def gen(expect, *argv, **kw):
     return Run("argv", expect, argv=["generate"] + argv, **kw)
 
 
-def deep_nesting(depth, wrap):
-    body = "[" * depth + "]" * depth
-    return wrap(body)
-
-
-CANTILEVER_TEXT = None  # filled in by Context (raw cases mutate the file's text)
-
-
 def cant_text_replace(old, new):
     def fn(ctx):
         t = ctx.cant_text
@@ -301,8 +294,6 @@ def drop_scale(doc):
 
 
 P_JSON = r"(?i)line \d+, column \d+"  # a JSON syntax message with its position
-
-DEBATABLE = "debatable"
 
 CASES = [
     # ---- A: the file itself -------------------------------------------------------------------------------
@@ -1082,9 +1073,15 @@ class Context:
 
     def prepare(self):
         """The base models of the report's harness, written into the scratch folder."""
+        marker = self.scratch / ".redteam-scratch"
         if self.scratch.exists():
+            if any(self.scratch.iterdir()) and not marker.exists():
+                print("redteam: %s exists and is not a scratch folder of this script (no %s): not deleting "
+                      "it; give another --scratch" % (self.scratch, marker.name), file=sys.stderr)
+                raise SystemExit(2)
             shutil.rmtree(self.scratch)
         self.cases.mkdir(parents=True)
+        marker.write_text("made by tests/redteam/redteam.py; deleted at its next run\n")
         self.out.mkdir(parents=True)
         models = SOURCE_DIR / "data" / "models"
         self.cant_text = (models / "cantilever.json").read_text()
@@ -1276,7 +1273,9 @@ def result_row(ctx, case, run, res, cls, note, cmdline):
                               else ("within %g s" % run.prompt) if run.prompt else ""),
             "status": got, "seconds": round(res["elapsed"], 2) if res else None, "class": cls, "note": note,
             "message": excerpt(res, ctx.scratch) if res else "", "report_status": reported,
+            "seconds_limit": default_timeout(run),
             "agrees_with_report": same_status(got, reported), "why": run.why or case.why or "",
+            "stopped_by_design": bool(res and res["timed_out"] and (run.progress or run.prompt)),
             "extra": case.extra}
 
 
@@ -1577,7 +1576,7 @@ class Faults:
             keys = summary_keys(load_json(out.parent / "summary.json") or {})
             for what, pattern in (("alpha", r"(?i)alpha"), ("beta", r"(?i)beta"), ("thread count", r"(?i)thread")):
                 if not any(re.search(pattern, k) for k in keys):
-                    missing.append("%d threads: no %s" % (n, what))
+                    missing.append("OMP_NUM_THREADS=%d: no %s" % (n, what))
         self.add("threads_summary", "resolved damping and thread count recorded (omega0 \"auto\")",
                  "the same two runs: dem/summary.json", "alpha, beta and the thread count in summary.json",
                  "missing: %d" % len(missing), "WRONG OUTPUT" if missing else "OK", "; ".join(missing))
@@ -1807,7 +1806,9 @@ def write_reports(ctx, rows, faults, args, wall):
     md += ["", "## Observed status differs from the report's (475f249)", "",
            "| case | run | report | got | class |", "|---|---|---|---|---|"]
     for r in disagree:
-        md.append("| %s | %s | %s | %s | %s |" % (r["case"], r["run"], r["report_status"], r["status"], r["class"]))
+        md.append("| %s | %s | %s | %s | %s%s |" % (r["case"], r["run"], r["report_status"], r["status"], r["class"],
+                                                    " (stopped at our limit by design)" if r["stopped_by_design"]
+                                                    else ""))
     md += ["", "## Every run", "", "| case | run | command | expected | got | s | class | note | why this "
            "expectation |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -1837,7 +1838,9 @@ def print_table(rows, faults, summary, disagree, verbose):
     if disagree:
         print("\n%d runs whose status differs from the report's observation at 475f249:" % len(disagree))
         for r in disagree:
-            print("  %-34s %-14s report %-8s got %-8s" % (r["case"], r["run"], r["report_status"], r["status"]))
+            print("  %-34s %-14s report %-8s got %-8s%s" % (r["case"], r["run"], r["report_status"], r["status"],
+                                                          " (stopped at our limit by design)"
+                                                          if r["stopped_by_design"] else ""))
 
 
 # --------------------------------------------------------------------------------------------------------------
