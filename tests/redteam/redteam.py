@@ -1178,14 +1178,15 @@ def classify(run, res):
     """(class, note) of one run of a case."""
     text = res["out"] + "\n" + res["err"]
     rc = res["rc"]
+    limit = default_timeout(run)
     if res["timed_out"]:
         if run.prompt:  # a case the issue wants answered promptly, far past its bound
-            return "SLOW", "not done at the %g s limit (> %g s)" % (run.timeout, run.prompt)
+            return "SLOW", "not done at the %g s limit (> %g s)" % (limit, run.prompt)
         if run.progress:
             if re.search(run.progress, text):
-                return "OK", "still running at the %g s limit, progress shown (long by nature)" % run.timeout
-            return "MESSAGE", "still running at the %g s limit without a progress line" % run.timeout
-        return "HANG", "killed at the %g s limit" % run.timeout
+                return "OK", "still running at the %g s limit, progress shown (long by nature)" % limit
+            return "MESSAGE", "still running at the %g s limit without a progress line" % limit
+        return "HANG", "killed at the %g s limit" % limit
     if rc < 0:
         return "CRASH", "killed by %s" % signal_name(-rc)
     if rc in (128 + signal.SIGSEGV, 128 + signal.SIGABRT, 128 + signal.SIGBUS, 128 + signal.SIGFPE,
@@ -1903,7 +1904,10 @@ def main():
             futures = {pool.submit(run_case, ctx, c): c for c in order}
             for fut in concurrent.futures.as_completed(futures):
                 c = futures[fut]
-                results[c.id] = fut.result()
+                try:
+                    results[c.id] = fut.result()
+                except Exception as e:  # a harness bug must not hide the other cases
+                    results[c.id] = [result_row(ctx, c, r, None, "ERROR", "harness: %r" % e, "") for r in c.runs]
                 bad = [r for r in results[c.id] if r["class"] != "OK"]
                 print("  %-34s %s" % (c.id, ", ".join("%s %s" % (r["run"], r["class"]) for r in bad) or "OK"),
                       flush=True)
