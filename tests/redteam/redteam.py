@@ -1024,12 +1024,12 @@ CASES = [
     Case("X02_set_not_greedy", "dem --set K=V MODEL -o OUT (report: 'MODEL is required')", nothing,
          [cli(0, "dem", "--set", "materials[0].E=2e11", "base_cant.json", "-o", "{out}")], {"argv": "2"},
          extra=True, quick=True, why="issue 13: --set not greedy over the positional model"),
-    Case("X03_version", "memdem --version", nothing, [cli(0, "--version", msg=r"\d+\.\d+")], {"argv": "2"},
+    Case("X03_version", "memdem --version", nothing, [cli(0, "--version", msg=r"\d+\.\d+")], {},
          extra=True, quick=True, why="issue 13: --version"),
     Case("X04_compare_outside_expectation", "compare on a cantilever whose DEM stops at a residual of 0.5 "
          "(static_tolerance 0.5): far outside the matched-mode expectation C2 <= 1e-3",
          model("cant", S("analysis.dem", {"static_tolerance": 0.5})),
-         [Run("compare", 4, msg=r"(?i)exceeds|outside|FLAG")], {"compare": "0"}, extra=True, quick=True,
+         [Run("compare", 4, msg=r"(?i)exceeds|outside|FLAG")], {}, extra=True, quick=True,
          why="issue 13 (1.5): compare exits non-zero, documented as 4, when the agreement is outside its "
              "stated expectation"),
 ]
