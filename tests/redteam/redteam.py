@@ -543,16 +543,17 @@ CASES = [
          runs("validate=2", validate=dict(msg=r"functions\[0\]\.t_ramp")), parse_report("validate=2")),
     Case("D41_duplicate_member", "the same member twice (same two nodes)",
          model("cant", A("members", {"id": "m2", "material": "mat", "nodes": ["n0", "n1"], "section": "sec"})),
-         runs("validate=0 dem=0"), parse_report("validate=0 / dem=0"), quick=True,
-         why="kept the report's 0 (SILENT there: doubled stiffness without a warning); issue 13 does not cover "
-             "it, a refusal (2) would be better"),
+         all_runs("validate=2 dem=2", msg=r"joins the same nodes"), parse_report("validate=0 / dem=0"), quick=True,
+         why="SILENT in the report (doubled stiffness without a warning): refused, naming both members"),
     Case("D42_reversed_duplicate_member", "same member reversed",
          model("cant", A("members", {"id": "m2", "material": "mat", "nodes": ["n1", "n0"], "section": "sec"})),
-         runs("validate=0"), parse_report("validate=0"), why="as D41"),
+         runs("validate=2", validate=dict(msg=r"joins the same nodes")), parse_report("validate=0"), why="as D41"),
     Case("D43_overlapping_collinear_member", "second member n0-mid lying on m1 (not connected to it)",
          model("cant", A("nodes", {"id": "mid", "xyz": [0.5, 0.0, 0.0]}),
                A("members", {"id": "m2", "material": "mat", "nodes": ["n0", "mid"], "section": "sec"})),
-         runs("validate=0 dem=0"), parse_report("validate=0 / dem=0"), why="as D41"),
+         runs("validate=0 dem=0"), parse_report("validate=0 / dem=0"),
+         why="kept the report's 0: a member lying along another without a shared node is geometry the structure "
+             "checks do not look at (two overlapping but separate members are a valid, if odd, model)"),
     Case("D44_node_unused", "node on no member", model("cant", add_lonely),
          all_runs("validate=2 dem=2 fem=2", msg=r"lonely"), parse_report("validate=0 / dem=0 / fem=1"), quick=True,
          why="issue 13: a node on no member is exit 2 with a named cause (validate, DEM and FEM)"),
@@ -583,11 +584,11 @@ CASES = [
     Case("E07_name_traversal", 'name "../../etc"', model("cant", S("name", "../../etc")),
          runs("validate=2", validate=dict(msg=r"name")), parse_report("validate=2")),
     Case("E08_name_dotdot", 'name ".."', model("cant", S("name", "..")),
-         runs("validate=0 dem=0"), parse_report("validate=0 / dem=0"), quick=True,
-         why="kept the report's 0 with -o (SILENT there only for the default folder results/..); issue 13 "
-             "does not cover it"),
+         all_runs("validate=2 dem=2", msg=r"name: invalid name"), parse_report("validate=0 / dem=0"), quick=True,
+         why="SILENT in the report: the default folder results/.. is outside results/; names must be plain "
+             "folder names now"),
     Case("E09_name_dot", 'name "."', model("cant", S("name", ".")),
-         runs("validate=0 dem=0"), parse_report("validate=0 / dem=0"), why="as E08"),
+         all_runs("validate=2 dem=2", msg=r"name: invalid name"), parse_report("validate=0 / dem=0"), why="as E08"),
     Case("E10_description_unicode", "description with umlaut, CJK, emoji",
          model("cant", S("description", "Kragarm \u00fcber \u60ac\u81c2\u6881 \U0001f3d7")),
          runs("validate=0 dem=0"), parse_report("validate=0 / dem=0")),
@@ -602,9 +603,9 @@ CASES = [
     Case("E15_name_empty", 'name ""', model("cant", S("name", "")),
          runs("validate=2", validate=dict(msg=r"name")), parse_report("validate=2")),
     Case("E16_long_name", "300-character name", model("cant", S("name", "n" * 300)),
-         runs("validate=0 dem=0"), parse_report("validate=0 / dem=0"),
-         why="kept 0 with -o (the report's GAP is the default folder: 'File name too long', exit 1); issue 13 "
-             "does not cover it"),
+         all_runs("validate=2 dem=2", msg=r"at most 100 characters"), parse_report("validate=0 / dem=0"),
+         why="GAP in the report (the default folder failed with 'File name too long', exit 1): names are at "
+             "most 100 characters"),
 
     # ---- F: analysis settings, output intervals, sizes ---------------------------------------------------
     Case("F01_duration_zero", "duration 0", model("bend", S("analysis.duration", 0)),
