@@ -61,6 +61,40 @@ std::optional<Eigen::Vector3d> common_pivot(const std::vector<Eigen::Matrix<doub
   return p;
 }
 
+/// A support DOF that stops each free motion: at the part's supported nodes if it has any (else at any of its
+/// nodes), the DOF the motion moves most (translations per size of the part, rotations as they are).
+std::string restraint_hint(const Model& m, const StructurePart& part,
+                           const std::vector<Eigen::Matrix<double, 6, 1>>& motions) {
+  static const char* names[] = {"ux", "uy", "uz", "rx", "ry", "rz"};
+  if (motions.size() == 6) return "support node \"" + m.node_ids[part.nodes[0]] + "\" with dofs \"fixed\"";
+  std::vector<int> candidates;
+  for (const Support& s : m.supports)
+    if (std::binary_search(part.nodes.begin(), part.nodes.end(), s.node)) candidates.push_back(s.node);
+  if (candidates.empty()) candidates = part.nodes;
+  double L = 0;
+  for (int a : part.nodes) L = std::max(L, (m.nodes[a] - m.nodes[part.nodes[0]]).norm());
+  if (!(L > 0)) L = 1;
+  std::string hint;
+  for (const auto& g : motions) {
+    double best = -1;
+    int node = candidates[0], dof = 0;
+    for (int n : candidates) {
+      const Eigen::Vector3d u = g.head<3>() + g.tail<3>().cross(m.nodes[n]);
+      for (int d = 0; d < 6; ++d) {
+        const double v = d < 3 ? std::abs(u(d)) / L : std::abs(g(d));
+        if (v > best * (1 + 1e-9)) {
+          best = v;
+          node = n;
+          dof = d;
+        }
+      }
+    }
+    const std::string h = std::string(names[dof]) + " at node \"" + m.node_ids[node] + "\"";
+    if (hint.find(h) == std::string::npos) hint += (hint.empty() ? "fix " : ", ") + h;
+  }
+  return hint;
+}
+
 }  // namespace
 
 std::vector<StructurePart> structure_parts(const Model& m) {
@@ -195,8 +229,8 @@ std::vector<Problem> check_structure(const Model& m, const std::string& file) {
         for (std::size_t i = 0; i < free.size(); ++i) msg += (i ? "; " : "") + describe_rigid_motion(free[i]);
         msg += " (" + std::to_string(free.size()) + " free rigid-body motion" + (free.size() > 1 ? "s" : "") + ")";
       }
-      msg += " (expected supports that fix every rigid-body motion of every connected part in a static analysis: "
-             "every joint is rigid, so restrain the named motion at a node of this part)";
+      msg += " (expected supports that fix every rigid-body motion of every connected part in a static analysis; "
+             "e.g. " + restraint_hint(m, parts[k], free) + ")";
       out.push_back({file, "supports", msg});
     }
   }
