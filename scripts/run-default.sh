@@ -4,7 +4,7 @@
 # FEM reference and the published values (tip coordinates table, report.json/.md and plots).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+bash scripts/setup.sh --program-only
 out=results/default
 mkdir -p "$out"
 ./build/memdem generate arc --preset bend45 --name bend45_static -o "$out/bend45_static.json"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package memdem needs (idempotent, non-interactive; fast when all are present), then
-# configures and builds (Release) into build/. Usage: bash scripts/setup.sh [--no-build]
+# configures and builds (Release) into build/. Usage: bash scripts/setup.sh [--no-build | --program-only]
+# (--program-only builds just build/memdem, as the main job needs; the default builds the test suites too).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -34,5 +35,10 @@ fi
 [ "${1:-}" = "--no-build" ] && exit 0
 jobs=$(nproc 2>/dev/null || echo 2)
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$jobs"
-echo "setup: built build/memdem"
+if [ "${1:-}" = "--program-only" ]; then
+  cmake --build build -j"$jobs" --target memdem
+  echo "setup: built build/memdem"
+else
+  cmake --build build -j"$jobs"
+  echo "setup: built build/memdem and the test suites"
+fi
