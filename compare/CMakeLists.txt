@@ -10,3 +10,14 @@ target_link_libraries(compare PUBLIC model dem fem_ref CLI11::CLI11 GSL::gsl MPI
 
 add_executable(memdem ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 target_link_libraries(memdem PRIVATE compare)
+
+# `memdem --version`: the project version and the checkout's git hash, regenerated at every build (the header
+# is rewritten only when they change, so nothing recompiles otherwise).
+set(memdem_version_header ${CMAKE_CURRENT_BINARY_DIR}/generated/compare/version.h)
+add_custom_target(memdem_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${memdem_version_header}
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/version_header.cmake
+  BYPRODUCTS ${memdem_version_header}
+  COMMENT "memdem version header")
+add_dependencies(compare memdem_version)
+target_include_directories(compare PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -4,7 +4,9 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -18,6 +20,7 @@
 #include "compare/converge.h"
 #include "compare/generate_command.h"
 #include "compare/summary_print.h"
+#include "compare/version.h"
 #include "dem/dem.h"
 #include "fem_ref/fem.h"
 #include "model/errors.h"
@@ -34,10 +37,13 @@ struct ModelOptions {
 };
 
 void add_model_options(CLI::App& cmd, ModelOptions& o, bool with_out = true) {
-  cmd.add_option("MODEL", o.model_file, "model file (JSON, schema memdem-model/1)")->required();
+  cmd.add_option("MODEL", o.model_file, "model file (JSON, schema memdem-model/1, doc/model-schema.md)")->required();
+  // One PATH=VALUE per --set, so that `--set K=V MODEL` leaves MODEL to the positional.
   cmd.add_option("--set", o.sets,
                  "override a model value by its JSON path, e.g. --set discretization.dem.particles_per_member=21 "
-                 "(repeatable)");
+                 "or --set 'sections[0].h=0.02' (one PATH=VALUE each; repeatable)")
+      ->allow_extra_args(false)
+      ->type_name("PATH=VALUE");
   if (with_out) cmd.add_option("-o,--out", o.out, "output folder (default results/<model name>)");
 }
 
@@ -107,6 +113,63 @@ int cmd_modal(const ModelOptions& o, int n_modes) {
   return 0;
 }
 
+/// CLI11's range validators print their bounds with 6 decimals ("0.000000 to 1797693...(309 digits)"): these
+/// name the bound and the value as given.
+CLI::Validator integer_at_least(long lower) {
+  const std::string expected = "expected an integer >= " + std::to_string(lower);
+  return CLI::Validator(
+      [lower, expected](std::string& value) -> std::string {
+        std::size_t used = 0;
+        long v = 0;
+        try {
+          v = std::stol(value, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != value.size() || v < lower) return expected + " (value " + value + ")";
+        return std::string();
+      },
+      "INT>=" + std::to_string(lower));
+}
+
+CLI::Validator positive_number() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        std::size_t used = 0;
+        double v = 0;
+        try {
+          v = std::stod(value, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != value.size() || !(v > 0) || !std::isfinite(v))
+          return "expected a finite number > 0 (value " + value + ")";
+        return std::string();
+      },
+      "NUMBER>0");
+}
+
+/// The first argument that is not an option, when the app (or a subcommand it leads to) requires a
+/// subcommand and that argument names none of them: CLI11 would only say "A subcommand is required".
+std::optional<std::string> unknown_subcommand(const CLI::App& app, int argc, char** argv) {
+  const CLI::App* level = &app;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.empty() || a[0] == '-') continue;  // the global flags and `--help` take no values
+    if (level->get_require_subcommand_min() == 0) return std::nullopt;
+    const auto subs = level->get_subcommands([](const CLI::App*) { return true; });
+    const auto it = std::find_if(subs.begin(), subs.end(), [&](const CLI::App* c) { return c->check_name(a); });
+    if (it == subs.end()) {
+      std::string names;
+      for (const CLI::App* c : subs) names += (names.empty() ? "" : ", ") + c->get_name();
+      return std::string(level == &app ? "" : level->get_name() + ": ") + "unknown subcommand '" + a +
+             "' (expected one of: " + names + ")";
+    }
+    level = *it;
+  }
+  return std::nullopt;
+}
+
 /// Logs go to stderr (results to stdout), with time stamps.
 void setup_logging() {
   spdlog::set_default_logger(spdlog::stderr_color_mt("memdem"));
@@ -125,6 +188,14 @@ int run_cli(int argc, char** argv) {
   CLI::App app{
       "memdem: elastic DEM of member structures (Qi & Ye 2017), cross-verified against a corotational beam FEM"};
   app.require_subcommand(1);
+  app.footer(
+      "Exit status: 0 success, 1 other error, 2 bad input, 3 numerical failure, 4 (compare) agreement outside the "
+      "stated expectation or a reference too coarse to judge it (every output written).");
+  app.set_version_flag("--version", std::string("memdem ") + MEMDEM_VERSION + " (git " + MEMDEM_GIT_HASH + ")",
+                       "print the version and exit");
+  // Global options are accepted after the subcommand too (`memdem dem M.json -q`): subcommands created from
+  // here on inherit the fall-through.
+  app.fallthrough();
   int verbosity = 0;
   app.add_flag("-v,--verbose", [&](std::int64_t) { verbosity = 1; }, "debug logging");
   app.add_flag("-q,--quiet", [&](std::int64_t) { verbosity = -1; }, "warnings and errors only");
@@ -144,7 +215,7 @@ int run_cli(int argc, char** argv) {
 
   CLI::App* dem_cmd = app.add_subcommand("dem", "DEM analysis as the model asks (static or dynamic)");
   add_model_options(*dem_cmd, dem_o);
-  dem_cmd->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  dem_cmd->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(integer_at_least(0));
   dem_cmd->callback(guarded([&] { return cmd_dem(dem_o, threads, start_runtime); }));
 
   CLI::App* fem_cmd = app.add_subcommand("fem", "FEM reference analysis (static, dynamic or modal)");
@@ -157,13 +228,19 @@ int run_cli(int argc, char** argv) {
   CLI::App* modal_cmd = app.add_subcommand("modal", "natural frequencies and modes (FEM)");
   add_model_options(*modal_cmd, modal_o);
   modal_cmd->add_option("-n,--modes", n_modes, "number of modes (default: the model's, else 6)")
-      ->check(CLI::PositiveNumber);
+      ->check(integer_at_least(1));
   modal_cmd->callback(guarded([&] {
     start_runtime();
     return cmd_modal(modal_o, n_modes);
   }));
 
   CLI::App* cmp_cmd = app.add_subcommand("compare", "both solvers on one model, error norms, report and plots");
+  cmp_cmd->footer(
+      "Exit status 4 when the agreement is outside the stated expectation (report.json \"verdict\": \"outside\", "
+      "\"failing\" lists the metrics) or the FEM reference is too coarse to judge it (\"reference_too_coarse\": "
+      "its own predicted error exceeds a quarter of the tolerance, or converged mode did not converge); every "
+      "output is written all the same. 0: \"within\" (matched mode) or \"not_assessed\" (converged mode states "
+      "no bound for the DEM). The rest as for every subcommand: 1 other error, 2 bad input, 3 numerical failure.");
   add_model_options(*cmp_cmd, cmp_o);
   std::string cmp_mode = "matched", cmp_reference;
   CompareOptions cmp_opts;
@@ -173,15 +250,20 @@ int run_cli(int argc, char** argv) {
       ->check(CLI::IsMember({"matched", "converged"}));
   cmp_cmd->add_option("--tolerance", cmp_opts.converged_tolerance,
                       "converged mode: relative change of the FEM station results between doublings (default 1e-4)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmp_cmd->add_option("--max-refinements", cmp_opts.max_refinements,
-                      "converged mode: at most this many doublings of the FEM elements (default 5)")
-      ->check(CLI::NonNegativeNumber);
+                      "converged mode: at most this many doublings of the FEM elements, each with half the FEM time "
+                      "step in a dynamic analysis (default 5)")
+      ->check(integer_at_least(0));
   cmp_cmd->add_option("--reference", cmp_reference,
-                      "reference-table spec (JSON, see compare/reference.h); default: "
+                      "reference-table spec (JSON, doc/reference-spec.md); default: "
                       "<model folder>/../references/<model name>.references.json if present");
-  cmp_cmd->add_option("--threads", threads, "DEM OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  cmp_cmd->add_option("--threads", threads, "DEM OpenMP threads (default: all cores)")->check(integer_at_least(0));
   cmp_cmd->add_flag("--no-plots", cmp_no_plots, "skip the matplotlib plots");
+  cmp_cmd->add_flag("--field-histories", cmp_opts.keep_field_histories,
+                    "keep every particle's history columns in dem/ and fem/history.csv (9 per particle and "
+                    "output row: large; by default only the model's stations stay, the field at the C8 instants "
+                    "is in compare/deformed.csv)");
   cmp_cmd->callback(guarded([&] {
     start_runtime();
     model::Model m = load(cmp_o);
@@ -195,16 +277,19 @@ int run_cli(int argc, char** argv) {
                                                  : load_reference_file(cmp_reference);
     const nlohmann::json report = run_compare(m, cmp_opts);
     print_compare_summary(report, std::cout);
-    return 0;
+    const std::string verdict = report.value("verdict", "");
+    return verdict == "outside" || verdict == "reference_too_coarse" ? 4 : 0;
   }));
 
   CLI::App* conv_cmd = app.add_subcommand("converge", "refinement study (particles, elements, dt)");
-  conv_cmd->add_option("STUDY", study_file, "study file (JSON)")->required();
+  conv_cmd->footer("Several ranks share the cases out by estimated cost: mpirun -np N memdem converge STUDY.json "
+                   "(as root, OpenMPI also needs --allow-run-as-root).");
+  conv_cmd->add_option("STUDY", study_file, "study file (JSON, schema memdem-study/1, doc/study-schema.md)")->required();
   conv_cmd->add_option("-o,--out", study_out, "output folder (default results/<study name>); tables in OUT/converge");
   bool conv_no_plots = false;
   int conv_threads = 0;
   conv_cmd->add_option("--threads", conv_threads, "DEM OpenMP threads per rank (default: cores / ranks)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integer_at_least(0));
   conv_cmd->add_flag("--no-plots", conv_no_plots, "skip the matplotlib plots");
   conv_cmd->callback(guarded([&] {
     start_runtime();  // MPI first: the cases are spread over the ranks (mpirun -np N memdem converge ...)
@@ -217,18 +302,25 @@ int run_cli(int argc, char** argv) {
     return 0;
   }));
 
-  CLI::App* val_cmd = app.add_subcommand("validate", "check a model; print every problem found (exit 2)");
+  CLI::App* val_cmd =
+      app.add_subcommand("validate", "check a model; print every problem found (exit 0 valid, 2 problems found)");
   add_model_options(*val_cmd, validate_o, false);
   val_cmd->callback(guarded([&] { return cmd_validate(validate_o); }));
 
   add_generate_command(app, exit_code);
 
+  if (const std::optional<std::string> unknown = unknown_subcommand(app, argc, argv)) {
+    std::cerr << "memdem: " << *unknown << "\nRun with --help for more information.\n";
+    return 2;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
@@ -244,8 +336,8 @@ int run_cli(int argc, char** argv) {
     return 1;
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (exit_code == 0 && (dem_cmd->parsed() || fem_cmd->parsed() || modal_cmd->parsed() || cmp_cmd->parsed()))
-    std::cerr << "memdem: done in " << seconds << " s\n";
+  const bool ran = dem_cmd->parsed() || fem_cmd->parsed() || modal_cmd->parsed() || cmp_cmd->parsed();
+  if ((exit_code == 0 || exit_code == 4) && ran && verbosity >= 0) std::cerr << "memdem: done in " << seconds << " s\n";
   return exit_code;
 }
 

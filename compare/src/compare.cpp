@@ -1,8 +1,6 @@
 // `memdem compare`: both solvers on one model, metrics C1-C8 (THEORY.md section 3), report and plot data.
 #include "compare/compare.h"
 
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_fft_real.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -16,6 +14,8 @@
 #include <limits>
 #include <set>
 #include <sstream>
+
+#include <sys/wait.h>
 
 #include "compare/format.h"
 #include "compare/history.h"
@@ -40,13 +40,17 @@ const std::array<const char*, 6> kComponents{{"ux_m", "uy_m", "uz_m", "rx_rad", 
 /// incremental bond law against the corotational element at finite rotation per bond (second order in the
 /// rotation per bond: about 1e-4 for the 45-degree bend's 0.08 rad per bond at 11 particles).
 constexpr double kMatchedStaticC2 = 1e-3;
-/// Dynamic, C3 floor (added to the predicted phase error of both integrators): output sampling, the DEM's
+/// Dynamic, C3 floor (added to the DEM's predicted time-integration error, C10): output sampling, the DEM's
 /// explicit start-up and round-off of a small response.
 constexpr double kMatchedDynamicC3Floor = 5e-3;
-/// Dynamic: the stated C3 tolerance is this factor times the predicted phase error plus the floor. The
-/// prediction already bounds (it adds the Newmark and central-difference drifts, which have opposite signs,
-/// and FFT leakage spreads a finite record into high bins): measured C3 are 1/3 to 1/2 of it.
-constexpr double kPhaseErrorSafety = 1.0;
+/// Dynamic: the stated C3 tolerance is this factor times the DEM's predicted C3 (C10) plus the floor. C10 is
+/// the record mean per harmonic of an unwindowed spectrum estimate (leakage moves amplitude between bins);
+/// the factor keeps the tolerance from resting on its last digit.
+constexpr double kPhaseErrorSafety = 2.0;
+/// The FEM reference's own predicted C3 (C10, Newmark) must stay below this share of the tolerance the DEM is
+/// held to; above it the measured difference would be largely the reference's error, and a coarse reference
+/// would pass a DEM it cannot judge: the verdict is then "reference_too_coarse" (exit 4).
+constexpr double kReferenceShare = 0.25;
 /// A component whose reference peak is below this fraction of the station's largest peak of the same kind is
 /// not compared (relative metrics of a zero signal are noise).
 constexpr double kNegligibleComponent = 1e-6;
@@ -54,6 +58,30 @@ constexpr double kNegligibleComponent = 1e-6;
 Eigen::Vector3d vec3(const json& a) { return {a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()}; }
 json to_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+/// What the comparison found against its stated expectation: report.json's "failing" (metrics outside it),
+/// "reference_check" (components whose reference is too coarse to judge) and one sentence per finding
+/// ("flags", also on the terminal and in report.md). The verdict follows from them (verdict()).
+struct Findings {
+  json flags = json::array();
+  json failing = json::array();
+  json coarse = json::array();
+  void outside(json entry, const std::string& sentence) {
+    failing.push_back(std::move(entry));
+    flags.push_back(sentence);
+  }
+  void too_coarse(json entry, const std::string& sentence) {
+    coarse.push_back(std::move(entry));
+    flags.push_back(sentence);
+  }
+};
+
+/// The FEM time step [s] of a dynamic run from its summary ("dt_s" in its "dynamic" block, or at the top).
+double fem_time_step(const json& summary) {
+  if (summary.contains("dynamic") && summary["dynamic"].contains("dt_s")) return summary["dynamic"]["dt_s"].get<double>();
+  if (summary.contains("dt_s")) return summary["dt_s"].get<double>();
+  throw std::runtime_error("the FEM summary records no time step (dt_s)");
+}
 
 struct SolverRun {
   json summary;
@@ -247,59 +275,9 @@ void write_deformed_rows(std::ostream& os, const model::Model& m, const std::str
   }
 }
 
-/// Predicted C3 of matched mode from both integrators' period errors at the dominant frequency f over the
-/// duration D: Newmark average acceleration lengthens the period by (w h)^2/12, the central difference
-/// shortens it by (w h)^2/24; the phase drift 2 pi f D dT/T is the C3 of a phase-shifted sine (small angle).
-double predicted_phase_error(double f, double duration, double h_fem, double h_dem) {
-  constexpr double two_pi = 6.283185307179586;
-  const double w = two_pi * f;
-  const double rel = std::pow(w * h_fem, 2) / 12 + std::pow(w * h_dem, 2) / 24;
-  return two_pi * f * duration * rel;
-}
-
-/// Predicted C3 of matched mode from the reference's spectrum: every Fourier component k (amplitude a_k,
-/// frequency f_k) drifts in phase by phi_k = 2 pi f_k D [(w_k h_fem)^2/12 + (w_k h_dem)^2/24] over the record
-/// length D (Newmark average acceleration lengthens periods, the central difference shortens them: the
-/// bound adds both), and a phase-shifted sine has C3 = 2 |sin(phi/2)|; so C3 ~ sqrt(sum a_k^2 4 sin^2(phi_k/2)
-/// / sum a_k^2). Higher modes, excited by a sudden load, weigh in at their much larger phase error.
-double predicted_spectral_c3(const std::vector<double>& t, const std::vector<double>& r, double h_fem,
-                             double h_dem) {
-  const std::size_t n = t.size();
-  if (n < 8) return nan_value;
-  const double D = t.back() - t.front(), dt = D / static_cast<double>(n - 1);
-  std::vector<double> tu(n);
-  for (std::size_t i = 0; i < n; ++i) tu[i] = t.front() + dt * static_cast<double>(i);
-  tu.back() = t.back();
-  std::vector<double> x = resample(t, r, tu);
-  double mean = 0;
-  for (double v : x) mean += v;
-  mean /= static_cast<double>(n);
-  for (double& v : x) v -= mean;
-  std::unique_ptr<gsl_fft_real_wavetable, decltype(&gsl_fft_real_wavetable_free)> wt(
-      gsl_fft_real_wavetable_alloc(n), &gsl_fft_real_wavetable_free);
-  std::unique_ptr<gsl_fft_real_workspace, decltype(&gsl_fft_real_workspace_free)> ws(
-      gsl_fft_real_workspace_alloc(n), &gsl_fft_real_workspace_free);
-  if (!wt || !ws) throw std::runtime_error("GSL gsl_fft_real_wavetable_alloc failed");
-  const int status = gsl_fft_real_transform(x.data(), 1, n, wt.get(), ws.get());
-  if (status != GSL_SUCCESS) throw std::runtime_error(std::string("GSL gsl_fft_real_transform: ") + gsl_strerror(status));
-  constexpr double two_pi = 6.283185307179586;
-  double num_sq = 0, den_sq = 0;
-  for (std::size_t k = 1; 2 * k - 1 < n; ++k) {
-    const double re = x[2 * k - 1], im = 2 * k < n ? x[2 * k] : 0.0;
-    const double a2 = re * re + im * im;
-    const double f = static_cast<double>(k) / (dt * static_cast<double>(n));
-    const double w = two_pi * f;
-    const double phi = two_pi * f * D * (std::pow(w * h_fem, 2) / 12 + std::pow(w * h_dem, 2) / 24);
-    const double c = phi >= 3.141592653589793 ? 2.0 : 2 * std::sin(phi / 2);
-    num_sq += a2 * c * c;
-    den_sq += a2;
-  }
-  return den_sq > 0 ? std::sqrt(num_sq / den_sq) : nan_value;
-}
-
 json compare_static(const model::Model& m, const json& dem_summary, const json& fem_summary,
                     const std::vector<std::string>& field, const CompareOptions& o, const fs::path& cdir,
-                    json& flags, bool matched, json& published) {
+                    Findings& findings, bool matched, json& published) {
   const json& ld = static_levels(dem_summary, "dem");
   const json& lf = static_levels(fem_summary, "fem");
   if (ld.size() != lf.size())
@@ -334,8 +312,10 @@ json compare_static(const model::Model& m, const json& dem_summary, const json& 
              {"displacement_difference_m", to_json(d.u - r.u)}};
       const double c2 = static_vector_error(r.x, d.x, x0);
       if (matched && std::isfinite(c2) && c2 > kMatchedStaticC2)
-        flags.push_back("load factor " + fmt(lambda) + ", station " + s.name + ": C2 = " + fmt(c2) +
-                        " exceeds the matched-mode expectation " + fmt(kMatchedStaticC2));
+        findings.outside({{"metric", "C2"}, {"station", s.name}, {"load_factor", lambda}, {"value", c2},
+                          {"expected", kMatchedStaticC2}},
+                         "load factor " + fmt(lambda) + ", station " + s.name + ": C2 = " + fmt(c2) +
+                             " exceeds the matched-mode expectation " + fmt(kMatchedStaticC2));
       st[s.name] = e;
       curve << "dem," << s.name << ',' << model::format_double(lambda);
       for (int c = 0; c < 3; ++c) curve << ',' << model::format_double(d.x[c]);
@@ -405,8 +385,8 @@ json compare_static(const model::Model& m, const json& dem_summary, const json& 
 }
 
 json compare_dynamic(const model::Model& m, const History& hd, const History& hf,
-                     const std::vector<std::string>& field, const fs::path& cdir, json& flags, bool matched,
-                     double expected_c3, double h_fem, double h_dem) {
+                     const std::vector<std::string>& field, const fs::path& cdir, Findings& findings,
+                     bool matched, double expected_c3, double h_fem, double h_dem) {
   const std::vector<double> grid = common_grid(hf.time(), hd.time());
   if (grid.size() < 2) throw std::runtime_error("DEM and FEM histories share fewer than two instants");
   json stations = json::object();
@@ -446,11 +426,14 @@ json compare_dynamic(const model::Model& m, const History& hd, const History& hf
       const double Td = period_zero_crossings(grid, d), Tr = period_zero_crossings(grid, r);
       const double fd = dominant_frequency_fft(grid, d), fr = dominant_frequency_fft(grid, r);
       const double c3 = relative_l2(grid, d, r);
-      const double predicted = predicted_spectral_c3(grid, r, h_fem, h_dem);
+      // (C10) The expectation is the DEM's own predicted error; the reference's must be small against it.
+      const double predicted = predicted_spectral_c3(TimeIntegrator::central_difference, grid, r, h_dem);
+      const double predicted_ref = predicted_spectral_c3(TimeIntegrator::newmark_average_acceleration, grid, r, h_fem);
       const double expected =
           std::isfinite(predicted) ? kPhaseErrorSafety * predicted + kMatchedDynamicC3Floor : expected_c3;
       e["compared"] = true;
       e["predicted_C3"] = num(predicted);
+      e["reference_predicted_C3"] = num(predicted_ref);
       e["expected_C3"] = num(expected);
       e["C3"] = num(c3);
       e["C4"] = num(peak_error(d, r));
@@ -462,13 +445,26 @@ json compare_dynamic(const model::Model& m, const History& hd, const History& hf
                  {"dem_frequency_fft_Hz", num(fd)},
                  {"fem_frequency_fft_Hz", num(fr)},
                  {"frequency_error_fft", num((fd - fr) / fr)}};
-      comps[kComponents[c]] = e;
       // Only components carrying a sizeable share of the station's response are held to the tolerance.
       constexpr double flagged_share = 0.1;
-      if (matched && std::isfinite(c3) && c3 > expected && pk > flagged_share * scale)
-        flags.push_back("station " + s.name + " " + kComponents[c] + ": C3 = " + fmt(c3) +
-                        " exceeds the matched-mode expectation " + fmt(expected) +
-                        " (predicted phase drift of both integrators over the spectrum: " + fmt(predicted) + ")");
+      const bool held = matched && pk > flagged_share * scale;
+      e["held_to_expectation"] = held;
+      comps[kComponents[c]] = e;
+      if (held && std::isfinite(predicted_ref) && predicted_ref > kReferenceShare * expected)
+        findings.too_coarse({{"station", s.name}, {"component", kComponents[c]},
+                             {"reference_predicted_C3", predicted_ref}, {"limit", kReferenceShare * expected},
+                             {"fem_dt_s", h_fem}},
+                            "station " + s.name + " " + kComponents[c] + ": reference too coarse: the FEM's own "
+                            "predicted C3 (Newmark at dt = " + fmt(h_fem) + " s, C10) is " + fmt(predicted_ref) +
+                            " > " + fmt(kReferenceShare) + " x the expectation " + fmt(expected) +
+                            "; refine analysis.fem.dt or use --mode converged");
+      if (held && std::isfinite(c3) && c3 > expected)
+        findings.outside({{"metric", "C3"}, {"station", s.name}, {"component", kComponents[c]}, {"value", c3},
+                          {"expected", expected}},
+                         "station " + s.name + " " + kComponents[c] + ": C3 = " + fmt(c3) +
+                             " exceeds the matched-mode expectation " + fmt(expected) +
+                             " (the DEM's predicted time-integration error over the spectrum, C10: " +
+                             fmt(predicted) + ")");
     }
     stations[s.name] = comps;
   }
@@ -551,6 +547,47 @@ json compare_dynamic(const model::Model& m, const History& hd, const History& hf
 }
 
 
+/// Rewrites a solver's history.csv without the columns of the field stations (compare's `fs_*` stations at
+/// every particle), streaming, through a temporary file renamed over it; comment lines are kept.
+void drop_field_columns(const fs::path& file, const std::vector<std::string>& field) {
+  if (!fs::exists(file) || field.empty()) return;
+  const std::set<std::string> field_set(field.begin(), field.end());
+  std::ifstream in(file);
+  const fs::path tmp = file.string() + ".tmp";
+  std::ofstream out(tmp);
+  std::vector<bool> keep;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '#') {
+      out << line << '\n';
+      continue;
+    }
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    if (keep.empty()) {  // the header: NAME.quantity per column, time first
+      for (const std::string& c : cells) {
+        const std::size_t dot = c.rfind('.');
+        keep.push_back(dot == std::string::npos || !field_set.count(c.substr(0, dot)));
+      }
+    }
+    bool first = true;
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      if (i < keep.size() && !keep[i]) continue;
+      out << (first ? "" : ",") << cells[i];
+      first = false;
+    }
+    out << '\n';
+  }
+  out.close();
+  if (!out) {
+    fs::remove(tmp);
+    throw std::runtime_error("cannot write " + tmp.string() + " (disk full?)");
+  }
+  fs::rename(tmp, file);
+}
+
 }  // namespace
 
 json run_compare(const model::Model& model_in, const CompareOptions& o) {
@@ -559,6 +596,7 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
     throw InputError(model_in.source_file, "analysis.type",
                      "compare runs static or dynamic analyses (value \"modal\"; use memdem modal)");
   const bool matched = o.mode == CompareMode::matched;
+  const bool dynamic = model_in.analysis.type == model::AnalysisType::dynamic;
   const fs::path cdir = o.out_dir / "compare";
   fs::create_directories(cdir);
 
@@ -575,16 +613,21 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
 
   SolverRun fem_run;
   json refinement = json::array();
+  std::vector<fs::path> fem_level_dirs;
+  bool reference_converged = true;
   if (matched) {
     spdlog::info("compare: FEM run, matched discretisation");
     fem_run = run_fem_solver(fem_model, o.out_dir);
   } else {
-    // Double the elements per member from the matched count until the FEM's own change is below tolerance.
+    // Double the elements per member from the matched count, and halve the FEM time step from the step the
+    // matched mesh ran at (dynamic), until the FEM's own change is below the tolerance: both errors are of
+    // second order (F1, F4), so the change between levels measures them together.
     std::vector<int> base(fem_model.n_members());
     for (std::size_t i = 0; i < base.size(); ++i) base[i] = dem_bonds_of(dem_model, i);
     const bool uniform = std::all_of(base.begin(), base.end(), [&](int b) { return b == base[0]; });
     SolverRun prev;
     bool have_prev = false, converged = false;
+    double dt0 = 0;
     for (int level = 0; level <= o.max_refinements; ++level) {
       model::Model mk = fem_model;
       const int factor = 1 << level;
@@ -594,16 +637,20 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
       } else {
         mk.discretization.fem_max_element_length = fem_model.discretization.fem_max_element_length / factor;
       }
-      spdlog::info("compare: FEM refinement level {} ({}x the matched elements)", level, factor);
+      if (dynamic && level > 0) mk.analysis.fem.dt = dt0 / factor;
+      spdlog::info("compare: FEM refinement level {} ({}x the matched elements{})", level, factor,
+                   dynamic && level > 0 ? ", dt " + fmt(dt0 / factor) + " s" : "");
       SolverRun cur = run_fem_solver(mk, cdir / "fem_levels" / ("level_" + std::to_string(level)));
+      fem_level_dirs.push_back(cur.dir);
+      if (dynamic && level == 0) dt0 = fem_time_step(cur.summary);
       json entry{{"level", level}, {"factor", factor}, {"n_elements", cur.summary.value("n_elements", 0)},
                  {"wall_time_s", cur.wall_s}};
+      if (dynamic) entry["dt_s"] = fem_time_step(cur.summary);
       if (have_prev) {
         const double change =
-            model_in.analysis.type == model::AnalysisType::static_
-                ? static_change(cur.summary, prev.summary, model_stations)
-                : dynamic_change(read_history(cur.dir / "history.csv"), read_history(prev.dir / "history.csv"),
-                                 model_stations);
+            dynamic ? dynamic_change(read_history(cur.dir / "history.csv"), read_history(prev.dir / "history.csv"),
+                                     model_stations)
+                    : static_change(cur.summary, prev.summary, model_stations);
         entry["change"] = num(change);
         converged = change < o.converged_tolerance;
       }
@@ -613,7 +660,9 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
       if (converged) break;
     }
     if (!converged)
-      spdlog::warn("compare: FEM not converged to {} after {} doublings", o.converged_tolerance, o.max_refinements);
+      spdlog::warn("compare: FEM not converged to {} after {} doublings: the reference is too coarse",
+                   o.converged_tolerance, o.max_refinements);
+    reference_converged = converged;
     fem_run = prev;
   }
 
@@ -622,7 +671,7 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
               {"model", model_in.name},
               {"model_file", model_in.source_file},
               {"mode", matched ? "matched" : "converged"},
-              {"analysis", model_in.analysis.type == model::AnalysisType::static_ ? "static" : "dynamic"},
+              {"analysis", dynamic ? "dynamic" : "static"},
               {"definitions", definitions()}};
   json runs{{"dem",
              {{"dir", dem_run.dir.string()},
@@ -640,25 +689,34 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
               {"n_nodes", fem_run.summary.value("n_nodes", 0)},
               {"mass", "lumped"},
               {"status", fem_run.summary.value("status", "")}}}};
+  if (dynamic) runs["fem"]["dt_s"] = fem_time_step(fem_run.summary);
   if (fem_run.summary.contains("settings")) runs["fem"]["settings"] = fem_run.summary["settings"];
   if (!matched) {
     runs["fem"]["refinement"] = refinement;
     runs["fem"]["converged_tolerance"] = o.converged_tolerance;
   }
   report["runs"] = runs;
-  json flags = json::array();
+  Findings findings;
   json published = json::array();
+  if (!reference_converged)
+    findings.too_coarse({{"refinement_change", refinement.back().value("change", json(nullptr))},
+                         {"tolerance", o.converged_tolerance}},
+                        "reference too coarse: the FEM's change between its two finest levels is " +
+                            fmt_json(refinement.back().value("change", json(nullptr))) + " > --tolerance " +
+                            fmt(o.converged_tolerance) + " after " + std::to_string(o.max_refinements) +
+                            " doublings (raise --max-refinements)");
 
-  if (model_in.analysis.type == model::AnalysisType::static_) {
+  if (!dynamic) {
     report["expected_agreement"] = {
         {"mode", report["mode"]},
         {"static_C2", matched ? json(kMatchedStaticC2) : json(nullptr)},
         {"statement", matched ? "matched mode: same nodes and lumped mass; station positions must agree to C2 <= " +
                                     fmt(kMatchedStaticC2) + " (DEM static tolerance, bond law vs corotational "
                                                             "element at finite rotation per bond)"
-                              : "converged mode: the difference is the DEM's discretisation error"}};
-    report["static"] = {{"levels", compare_static(dem_model, dem_run.summary, fem_run.summary, field, o, cdir, flags,
-                                                  matched, published)}};
+                              : "converged mode: the difference is the DEM's discretisation error (no bound "
+                                "stated); the verdict checks that the FEM reference converged"}};
+    report["static"] = {{"levels", compare_static(dem_model, dem_run.summary, fem_run.summary, field, o, cdir,
+                                                  findings, matched, published)}};
   } else {
     const History hd = read_history(dem_run.dir / "history.csv");
     const History hf = read_history(fem_run.dir / "history.csv");
@@ -674,11 +732,16 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
           f_dom = dominant_frequency_fft(hf.time(), v);
         }
       }
-    const double h_fem = fem_run.summary.contains("dt_s") ? fem_run.summary["dt_s"].get<double>()
-                                                          : (hf.n_rows() > 1 ? hf.time()[1] - hf.time()[0] : 0);
+    const double h_fem = fem_time_step(fem_run.summary);
     const double h_dem = dem_run.summary.value("dt", 0.0);
+    const double record = hf.n_rows() > 1 ? hf.time().back() - hf.time().front() : 0.0;
+    // (C10) at the dominant frequency: the DEM's own predicted error, and the reference's.
     const double predicted =
-        std::isfinite(f_dom) ? predicted_phase_error(f_dom, model_in.analysis.duration, h_fem, h_dem) : 0.0;
+        std::isfinite(f_dom) ? predicted_harmonic_c3(TimeIntegrator::central_difference, f_dom, h_dem, record) : 0.0;
+    const double predicted_ref =
+        std::isfinite(f_dom)
+            ? predicted_harmonic_c3(TimeIntegrator::newmark_average_acceleration, f_dom, h_fem, record)
+            : 0.0;
     const double expected_c3 = kPhaseErrorSafety * predicted + kMatchedDynamicC3Floor;
     report["expected_agreement"] = {
         {"mode", report["mode"]},
@@ -686,13 +749,19 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
         {"fem_dt_s", h_fem},
         {"dem_dt_s", h_dem},
         {"predicted_phase_C3", predicted},
+        {"reference_predicted_phase_C3", predicted_ref},
+        {"reference_share", kReferenceShare},
         {"dynamic_C3", matched ? json(expected_c3) : json(nullptr)},
         {"statement",
-         matched ? "matched mode: per component, C3 <= the phase drift predicted over the FEM spectrum (Newmark "
-                       "(w h)^2/12 + central difference (w h)^2/24 per Fourier component; key expected_C3) + " +
-                       fmt(kMatchedDynamicC3Floor) + "; at the dominant frequency alone C3 <= " + fmt(expected_c3)
-                 : "converged mode: the difference is the DEM's discretisation error"}};
-    report["dynamic"] = compare_dynamic(dem_model, hd, hf, field, cdir, flags, matched, expected_c3, h_fem, h_dem);
+         matched ? "matched mode: per component, C3 <= " + fmt(kPhaseErrorSafety) +
+                       " x the DEM's time-integration error predicted over the FEM spectrum (central difference, "
+                       "C10; key expected_C3) + " + fmt(kMatchedDynamicC3Floor) +
+                       ", and the FEM's own predicted error (Newmark, C10; key reference_predicted_C3) at most " +
+                       fmt(kReferenceShare) + " of that, else the reference is too coarse; at the dominant "
+                       "frequency alone C3 <= " + fmt(expected_c3)
+                 : "converged mode: the difference is the DEM's discretisation error (no bound stated); the verdict "
+                   "checks that the FEM reference converged in elements and time step"}};
+    report["dynamic"] = compare_dynamic(dem_model, hd, hf, field, cdir, findings, matched, expected_c3, h_fem, h_dem);
   }
   // Mode shapes of the first modes (FEM, matched mesh, undeformed state) at every particle, for the plots.
   if (!field.empty()) {
@@ -731,11 +800,31 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
       spdlog::warn("compare: no mode shapes ({})", e.what());
     }
   }
+  // The field stations' histories (every particle, 9 columns each) served C8 and deformed.csv; the solvers'
+  // history.csv keep the model's stations unless asked to keep them all.
+  if (!o.keep_field_histories) {
+    drop_field_columns(dem_run.dir / "history.csv", field);
+    if (matched) drop_field_columns(fem_run.dir / "history.csv", field);
+    for (const fs::path& d : fem_level_dirs) drop_field_columns(d / "history.csv", field);
+  }
+  report["field_histories"] = o.keep_field_histories ? "kept in dem/ and fem/history.csv (--field-histories)"
+                                                     : "dropped from dem/ and fem/history.csv after use "
+                                                       "(deformed.csv holds the field at the C8 instants)";
   report["published"] = published;
-  report["flags"] = flags;
-  report["agreement_ok"] = flags.empty();
+  report["flags"] = findings.flags;
+  report["failing"] = findings.failing;
+  report["reference_check"] = findings.coarse;
+  const std::string verdict = !findings.coarse.empty()    ? "reference_too_coarse"
+                              : !findings.failing.empty() ? "outside"
+                              : matched                   ? "within"
+                                                          : "not_assessed";
+  report["verdict"] = verdict;
+  report["agreement_ok"] = verdict == "within" || verdict == "not_assessed";
+  if (!findings.coarse.empty())
+    spdlog::warn("compare: the reference is too coarse to judge the DEM ({} finding{}): verdict "
+                 "\"reference_too_coarse\", exit 4",
+                 findings.coarse.size(), findings.coarse.size() == 1 ? "" : "s");
 
-  fs::path plots_dir = cdir;
   model::write_json_atomic(cdir / "report.json", report);
   std::vector<std::string> plots;
   if (o.plots) plots = run_plot_script("compare", cdir);
@@ -793,10 +882,17 @@ void print_compare_summary(const json& r, std::ostream& os) {
         os << "C8 at t = " << fmt_json(f["time_s"]) << " s over " << f["nodes"] << " nodes: " << fmt_json(f["C8"]) << "\n";
   }
   if (r.contains("expected_agreement")) os << "expected: " << r["expected_agreement"].value("statement", "") << "\n";
-  if (r.value("flags", json::array()).empty())
-    os << "agreement: within the expectation\n";
+  for (const auto& f : r.value("flags", json::array())) os << "FLAG: " << f.get<std::string>() << "\n";
+  const std::string verdict = r.value("verdict", "");
+  if (verdict == "within")
+    os << "verdict: within the expectation\n";
+  else if (verdict == "outside")
+    os << "verdict: OUTSIDE the expectation (" << r["failing"].size() << " metric"
+       << (r["failing"].size() == 1 ? "" : "s") << "; exit status 4)\n";
+  else if (verdict == "reference_too_coarse")
+    os << "verdict: REFERENCE TOO COARSE to judge the DEM (exit status 4)\n";
   else
-    for (const auto& f : r["flags"]) os << "FLAG: " << f.get<std::string>() << "\n";
+    os << "verdict: not assessed (converged mode states no bound for the DEM's discretisation error)\n";
   const std::string dir = r.value("report_dir", "");
   os << "report: " << dir << "/report.json, " << dir << "/report.md\n";
   if (r.contains("plots"))
@@ -878,9 +974,14 @@ std::string report_markdown(const json& r) {
         md << "- " << p.value("label", "") << " (`" << p.value("file", "") << "`):" << p.value("source", "") << "\n";
     md << "\n";
   }
-  md << "## Flags\n\n";
-  if (r.value("flags", json::array()).empty())
-    md << "None: every difference is within the expected agreement.\n\n";
+  md << "## Verdict\n\n**" << r.value("verdict", "") << "**";
+  const std::string verdict = r.value("verdict", "");
+  md << (verdict == "within"                 ? ": every difference is within the expected agreement"
+         : verdict == "outside"              ? ": metrics outside the expected agreement (exit status 4)"
+         : verdict == "reference_too_coarse" ? ": the reference is too coarse to judge the DEM (exit status 4)"
+                                             : ": converged mode states no bound for the DEM's discretisation error")
+     << ".\n\n";
+  if (!r.value("flags", json::array()).empty()) md << "Findings:\n\n";
   for (const auto& f : r.value("flags", json::array())) md << "- " << f.get<std::string>() << "\n";
   if (r.contains("plots") && !r["plots"].empty()) {
     md << "\n## Plots\n\n";
@@ -892,6 +993,19 @@ std::string report_markdown(const json& r) {
   return md.str();
 }
 
+namespace {
+
+/// The last non-empty line of a text file (a Python traceback ends with the exception), or "".
+std::string last_line(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
+  return last;
+}
+
+}  // namespace
+
 std::vector<std::string> run_plot_script(const std::string& kind, const fs::path& dir) {
   fs::path script;
   if (const char* env = std::getenv("MEMDEM_PLOT_SCRIPT")) script = env;
@@ -901,24 +1015,42 @@ std::vector<std::string> run_plot_script(const std::string& kind, const fs::path
     return {};
   }
   const fs::path listing = dir / "plots.json";
-  fs::remove(listing);
+  std::error_code ec;
+  fs::remove(listing, ec);
   // The first interpreter that has matplotlib: $MEMDEM_PYTHON, python3 on the PATH (which may be a pyenv or
-  // venv without it), then the system's.
+  // venv without it), then the system's. Each attempt's own error is kept for the warning.
   std::vector<std::string> pythons;
   if (const char* env = std::getenv("MEMDEM_PYTHON")) pythons.emplace_back(env);
   pythons.emplace_back("python3");
   if (fs::exists("/usr/bin/python3")) pythons.emplace_back("/usr/bin/python3");
-  std::string cmd;
-  int status = -1;
+  const fs::path log = dir / "plots.log";
+  std::vector<std::string> failures;
+  bool ok = false;
   for (const std::string& py : pythons) {
-    cmd = "'" + py + "' '" + script.string() + "' " + kind + " '" + dir.string() + "' > '" +
-          (dir / "plots.log").string() + "' 2>&1";
-    status = std::system(cmd.c_str());
-    if (status == 0 && fs::exists(listing)) break;
+    fs::remove(log, ec);
+    const std::string cmd = "'" + py + "' '" + script.string() + "' " + kind + " '" + dir.string() + "' > '" +
+                            log.string() + "' 2>&1";
+    const int raw = std::system(cmd.c_str());
+    const int status = raw == -1 ? -1 : (WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw));
+    if (status == 0 && fs::exists(listing)) {
+      ok = true;
+      break;
+    }
+    std::string why;
+    if (!fs::exists(log))  // the shell could not even create the log: the folder is not writable or full
+      why = "could not write " + log.string() + " (disk full or folder not writable?)";
+    else if (status == 127)
+      why = "interpreter not found";
+    else if (status == 0)
+      why = "it wrote no " + listing.filename().string();
+    else
+      why = "exit status " + std::to_string(status) + ": " + last_line(log);
+    failures.push_back(py + ": " + why);
   }
-  if (status != 0 || !fs::exists(listing)) {
-    spdlog::warn("plots skipped: '{}' failed (status {}; python3 with matplotlib needed; see {})", cmd, status,
-                 (dir / "plots.log").string());
+  if (!ok) {
+    std::string all;
+    for (const std::string& f : failures) all += (all.empty() ? "" : "; ") + f;
+    spdlog::warn("plots skipped: {} (output of the last attempt in {})", all, log.string());
     return {};
   }
   std::vector<std::string> files;

@@ -1,4 +1,4 @@
-// Comparison metrics C1-C9 (THEORY.md section 3).
+// Comparison metrics C1-C10 (THEORY.md section 3).
 #include "compare/metrics.h"
 
 #include <gsl/gsl_errno.h>
@@ -44,6 +44,52 @@ bool is_uniform(const std::vector<double>& t) {
   for (std::size_t i = 1; i < t.size(); ++i)
     if (std::abs((t[i] - t[i - 1]) - dt) > uniform_tolerance * dt) return false;
   return true;
+}
+
+constexpr double two_pi = 6.283185307179586;
+
+/// v on the uniform grid of n = t.size() points spanning t (v itself if t is uniform); dt its step [s].
+std::vector<double> uniform_samples(const std::vector<double>& t, const std::vector<double>& v, double& dt) {
+  const std::size_t n = t.size();
+  dt = (t.back() - t.front()) / static_cast<double>(n - 1);
+  if (is_uniform(t)) return v;
+  std::vector<double> tu(n);
+  for (std::size_t i = 0; i < n; ++i) tu[i] = t.front() + dt * static_cast<double>(i);
+  tu.back() = t.back();
+  return resample(t, v, tu);
+}
+
+/// |X_k|^2 for k = 0 .. n/2 of the real FFT of x (GSL mixed radix; half-complex layout x[0] = DC,
+/// (x[2k-1], x[2k]) = (Re, Im) of bin k, x[n-1] = Nyquist for even n). Bin k is the frequency k / (n dt).
+std::vector<double> fft_power(std::vector<double> x) {
+  gsl_init();
+  const std::size_t n = x.size();
+  std::unique_ptr<gsl_fft_real_wavetable, decltype(&gsl_fft_real_wavetable_free)> wt(
+      gsl_fft_real_wavetable_alloc(n), &gsl_fft_real_wavetable_free);
+  std::unique_ptr<gsl_fft_real_workspace, decltype(&gsl_fft_real_workspace_free)> ws(
+      gsl_fft_real_workspace_alloc(n), &gsl_fft_real_workspace_free);
+  if (!wt || !ws) throw std::runtime_error("GSL gsl_fft_real_wavetable_alloc failed");
+  check_gsl(gsl_fft_real_transform(x.data(), 1, n, wt.get(), ws.get()), "gsl_fft_real_transform");
+  std::vector<double> power(n / 2 + 1, 0.0);
+  power[0] = x[0] * x[0];
+  for (std::size_t k = 1; k < power.size() && 2 * k - 1 < n; ++k) {
+    const double re = x[2 * k - 1], im = 2 * k < n ? x[2 * k] : 0.0;
+    power[k] = re * re + im * im;
+  }
+  return power;
+}
+
+/// Time of the extremum of s v at sample k (s = +1 for a maximum of v, -1 for a minimum), refined by the
+/// vertex of the parabola through samples k - 1, k, k + 1 (the sample time at an end or a flat top).
+double refined_extremum_time(const std::vector<double>& t, const std::vector<double>& v, std::size_t k, double s) {
+  if (k == 0 || k + 1 >= v.size()) return t[k];
+  const double x0 = t[k - 1], x1 = t[k], x2 = t[k + 1];
+  const double y0 = s * v[k - 1], y1 = s * v[k], y2 = s * v[k + 1];
+  const double d01 = (y1 - y0) / (x1 - x0), d12 = (y2 - y1) / (x2 - x1);
+  const double a = (d12 - d01) / (x2 - x0);
+  if (!(a < 0)) return t[k];
+  const double b = d01 - a * (x0 + x1);
+  return std::clamp(-b / (2 * a), x0, x2);
 }
 
 }  // namespace
@@ -151,20 +197,62 @@ double peak_time(const std::vector<double>& t, const std::vector<double>& v) {
   std::size_t k = 0;
   for (std::size_t i = 1; i < v.size(); ++i)
     if (std::abs(v[i]) > std::abs(v[k])) k = i;
-  if (k == 0 || k + 1 >= v.size()) return t[k];
-  // Vertex of the parabola through the three samples around the peak (signed so that the peak is a maximum).
-  const double s = v[k] >= 0 ? 1.0 : -1.0;
-  const double x0 = t[k - 1], x1 = t[k], x2 = t[k + 1];
-  const double y0 = s * v[k - 1], y1 = s * v[k], y2 = s * v[k + 1];
-  const double d01 = (y1 - y0) / (x1 - x0), d12 = (y2 - y1) / (x2 - x1);
-  const double a = (d12 - d01) / (x2 - x0);
-  if (!(a < 0)) return t[k];
-  const double b = d01 - a * (x0 + x1);
-  return std::clamp(-b / (2 * a), x0, x2);
+  return refined_extremum_time(t, v, k, v[k] >= 0 ? 1.0 : -1.0);
 }
 
 double peak_time_shift(const std::vector<double>& t, const std::vector<double>& d, const std::vector<double>& r) {
-  return peak_time(t, d) - peak_time(t, r);  // (C6)
+  check_same_size(t.size(), d.size(), "peak_time_shift");
+  check_same_size(t.size(), r.size(), "peak_time_shift");
+  if (t.size() < 3) return nan_value;
+  // Lags beyond half a dominant period would match another oscillation cycle.
+  const double f = dominant_frequency_fft(t, r);
+  const double max_lag = std::isfinite(f) && f > 0 ? 0.5 / f : 0.5 * (t.back() - t.front());
+  return cross_correlation_lag(t, d, r, max_lag);  // (C6)
+}
+
+double cross_correlation_lag(const std::vector<double>& t, const std::vector<double>& d,
+                             const std::vector<double>& r, double max_lag) {
+  check_same_size(t.size(), d.size(), "cross_correlation_lag");
+  check_same_size(t.size(), r.size(), "cross_correlation_lag");
+  const std::size_t n = t.size();
+  if (n < 3) return nan_value;
+  double dt = 0;
+  const std::vector<double> du = uniform_samples(t, d, dt), ru = uniform_samples(t, r, dt);
+  // At most half the record: the overlap of larger lags is too short to be compared.
+  const long max_k = std::min(static_cast<long>(n) / 2, static_cast<long>(std::floor(max_lag / dt)));
+  if (max_k < 0) return nan_value;
+  // rho(k) = sum_i d[i + k] r[i] / sqrt(sum d[i + k]^2 sum r[i]^2) over the overlap of the two.
+  const auto rho = [&](long k) {
+    double sdr = 0, sdd = 0, srr = 0;
+    const long n_l = static_cast<long>(n);
+    for (long i = std::max(0L, -k); i < std::min(n_l, n_l - k); ++i) {
+      const double a = du[static_cast<std::size_t>(i + k)], b = ru[static_cast<std::size_t>(i)];
+      sdr += a * b;
+      sdd += a * a;
+      srr += b * b;
+    }
+    return sdd > 0 && srr > 0 ? sdr / std::sqrt(sdd * srr) : nan_value;
+  };
+  std::vector<double> c(static_cast<std::size_t>(2 * max_k + 1));
+  for (long k = -max_k; k <= max_k; ++k) c[static_cast<std::size_t>(k + max_k)] = rho(k);
+  long best = 0;
+  bool any = false;
+  for (long k = -max_k; k <= max_k; ++k) {
+    const double ck = c[static_cast<std::size_t>(k + max_k)];
+    if (std::isfinite(ck) && (!any || ck > c[static_cast<std::size_t>(best + max_k)])) {
+      best = k;
+      any = true;
+    }
+  }
+  if (!any) return nan_value;
+  const double cb = c[static_cast<std::size_t>(best + max_k)];
+  double delta = 0;
+  if (best > -max_k && best < max_k) {
+    const double cm = c[static_cast<std::size_t>(best - 1 + max_k)], cp = c[static_cast<std::size_t>(best + 1 + max_k)];
+    const double den = cm - 2 * cb + cp;
+    if (den < 0) delta = std::clamp(0.5 * (cm - cp) / den, -0.5, 0.5);
+  }
+  return (static_cast<double>(best) + delta) * dt;
 }
 
 double period_zero_crossings(const std::vector<double>& t, const std::vector<double>& v) {
@@ -191,35 +279,16 @@ double dominant_frequency_fft(const std::vector<double>& t, const std::vector<do
   const std::size_t n = t.size();
   constexpr std::size_t min_samples = 8;
   if (n < min_samples) return nan_value;
-  std::vector<double> x;
-  const double dt = (t.back() - t.front()) / static_cast<double>(n - 1);
-  if (is_uniform(t)) {
-    x = v;
-  } else {
-    std::vector<double> tu(n);
-    for (std::size_t i = 0; i < n; ++i) tu[i] = t.front() + dt * static_cast<double>(i);
-    tu.back() = t.back();
-    x = resample(t, v, tu);
-  }
+  double dt = 0;
+  std::vector<double> x = uniform_samples(t, v, dt);
   const double mean = std::accumulate(x.begin(), x.end(), 0.0) / static_cast<double>(n);
-  constexpr double two_pi = 6.283185307179586;
   for (std::size_t i = 0; i < n; ++i)  // Hann window against leakage from the finite record
     x[i] = (x[i] - mean) * 0.5 * (1 - std::cos(two_pi * static_cast<double>(i) / static_cast<double>(n - 1)));
   if (max_abs(x) == 0) return nan_value;
-  std::unique_ptr<gsl_fft_real_wavetable, decltype(&gsl_fft_real_wavetable_free)> wt(
-      gsl_fft_real_wavetable_alloc(n), &gsl_fft_real_wavetable_free);
-  std::unique_ptr<gsl_fft_real_workspace, decltype(&gsl_fft_real_workspace_free)> ws(
-      gsl_fft_real_workspace_alloc(n), &gsl_fft_real_workspace_free);
-  if (!wt || !ws) throw std::runtime_error("GSL gsl_fft_real_wavetable_alloc failed");
-  check_gsl(gsl_fft_real_transform(x.data(), 1, n, wt.get(), ws.get()), "gsl_fft_real_transform");
-  // Half-complex layout: x[0] = DC, (x[2k-1], x[2k]) = (Re, Im) of bin k, x[n-1] = Nyquist for even n.
-  const std::size_t n_bins = n / 2 + 1;
+  const std::vector<double> power = fft_power(std::move(x));
+  const std::size_t n_bins = power.size();
   std::vector<double> mag(n_bins, 0);
-  for (std::size_t k = 1; k < n_bins; ++k) {
-    if (2 * k - 1 >= n) break;
-    const double re = x[2 * k - 1], im = (2 * k < n) ? x[2 * k] : 0.0;
-    mag[k] = std::hypot(re, im);
-  }
+  for (std::size_t k = 1; k < n_bins; ++k) mag[k] = std::sqrt(power[k]);
   std::size_t k = 1;
   for (std::size_t i = 2; i < n_bins; ++i)
     if (mag[i] > mag[k]) k = i;
@@ -239,6 +308,58 @@ double field_error(const Eigen::Matrix3Xd& u_dem, const Eigen::Matrix3Xd& u_ref)
                                 std::to_string(u_ref.cols()) + " reference nodes");
   const double den = u_ref.squaredNorm();
   return den > 0 ? std::sqrt((u_dem - u_ref).squaredNorm() / den) : nan_value;  // (C8)
+}
+
+double numerical_frequency(TimeIntegrator integrator, double omega, double h) {
+  if (!(h > 0)) return omega;
+  const double x = 0.5 * omega * h;
+  switch (integrator) {
+    case TimeIntegrator::central_difference:  // cos(Omega h) = 1 - (omega h)^2 / 2 (C10)
+      return x < 1 ? 2 * std::asin(x) / h : std::numeric_limits<double>::infinity();
+    case TimeIntegrator::newmark_average_acceleration:  // cos(Omega h) = (1 - x^2) / (1 + x^2) (C10)
+      return 2 * std::atan(x) / h;
+  }
+  return nan_value;
+}
+
+double predicted_harmonic_c3(TimeIntegrator integrator, double frequency_hz, double h, double duration) {
+  const double omega = two_pi * frequency_hz;
+  const double Omega = numerical_frequency(integrator, omega, h);
+  if (!std::isfinite(Omega)) return std::sqrt(2.0);  // unstable: no correlation left
+  const double phi = std::abs(Omega - omega) * duration;
+  // 2 - 2 sin(phi)/phi loses its digits to cancellation for small phi: the series phi^2/3 - phi^4/60 there.
+  constexpr double series_below = 1e-3;
+  const double c2 = phi < series_below ? phi * phi / 3 - std::pow(phi, 4) / 60 : 2 - 2 * std::sin(phi) / phi;
+  return std::sqrt(std::max(0.0, c2));  // (C10)
+}
+
+double predicted_spectral_c3(TimeIntegrator integrator, const std::vector<double>& t, const std::vector<double>& r,
+                             double h) {
+  check_same_size(t.size(), r.size(), "predicted_spectral_c3");
+  const std::size_t n = t.size();
+  constexpr std::size_t min_samples = 8;
+  if (n < min_samples) return nan_value;
+  double dt = 0;
+  std::vector<double> x = uniform_samples(t, r, dt);
+  // Leakage of an unwindowed record (its periodic extension jumps from the last value to the first) spreads
+  // a 1/f^2 power tail into the high bins, whose phase error saturates: it would dominate the prediction.
+  // Taking out the line through the end values and a Hann window leave the resolved harmonics.
+  const double first = x.front(), last = x.back();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = static_cast<double>(i) / static_cast<double>(n - 1);
+    x[i] = (x[i] - first - (last - first) * s) * 0.5 * (1 - std::cos(two_pi * s));
+  }
+  if (max_abs(x) == 0) return nan_value;
+  const std::vector<double> power = fft_power(std::move(x));
+  const double D = t.back() - t.front();
+  double num_sq = 0, den_sq = 0;
+  for (std::size_t k = 1; k < power.size(); ++k) {
+    const double f = static_cast<double>(k) / (dt * static_cast<double>(n));
+    const double c = predicted_harmonic_c3(integrator, f, h, D);
+    num_sq += power[k] * c * c;
+    den_sq += power[k];
+  }
+  return den_sq > 0 ? std::sqrt(num_sq / den_sq) : nan_value;  // (C10)
 }
 
 OrderFit fit_order(const std::vector<double>& h, const std::vector<double>& e) {

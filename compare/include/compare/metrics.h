@@ -1,5 +1,5 @@
 #pragma once
-/// Comparison metrics C1-C9 of THEORY.md section 3 (doc/theory.md), as pure functions over plain arrays.
+/// Comparison metrics C1-C10 of THEORY.md section 3 (doc/theory.md), as pure functions over plain arrays.
 /// Signals are (t, v) samples with strictly increasing t [s]; values in any unit (the metrics are relative or
 /// carry the unit of t). GSL does the splines (resampling), the FFT and the least-squares fits; its error
 /// handler is switched off once (gsl_init()) and every status is checked: a failure throws std::runtime_error
@@ -43,8 +43,17 @@ double peak_error(const std::vector<double>& d, const std::vector<double>& r);
 double max_abs_error(const std::vector<double>& d, const std::vector<double>& r);
 /// Time of the largest |v| [s], refined by the parabola through the peak sample and its neighbours.
 double peak_time(const std::vector<double>& t, const std::vector<double>& v);
-/// (C6) peak_time(d) - peak_time(r) [s].
+/// (C6) Time shift [s] of d against r: the lag of their largest normalised cross-correlation
+/// (cross_correlation_lag) within half a dominant period T of r (T = 1 / dominant_frequency_fft(t, r), half
+/// the record if undefined). Positive: d lags r. Unlike the difference of the global peak times, it cannot jump
+/// to another oscillation cycle when two peaks are nearly equal: |C6| <= T/2. NaN for fewer than 3 samples.
 double peak_time_shift(const std::vector<double>& t, const std::vector<double>& d, const std::vector<double>& r);
+/// Lag tau [s] maximising the normalised cross-correlation sum d(t_i + tau) r(t_i) / sqrt(sum d^2 sum r^2)
+/// over the overlap, for |tau| <= max_lag [s] (signals resampled onto a uniform grid of t.size() points when
+/// t is not uniform), refined by the parabola through the best lag and its neighbours. Positive: d lags r.
+/// NaN for fewer than 3 samples or a zero signal.
+double cross_correlation_lag(const std::vector<double>& t, const std::vector<double>& d,
+                             const std::vector<double>& r, double max_lag);
 /// (C7, zero crossings) Mean period [s] between successive upward crossings of the signal's mean (linear
 /// interpolation between samples); NaN with fewer than two upward crossings.
 double period_zero_crossings(const std::vector<double>& t, const std::vector<double>& v);
@@ -57,6 +66,33 @@ double dominant_frequency_fft(const std::vector<double>& t, const std::vector<do
 
 /// (C8) sqrt( sum |u_d - u_r|^2 / sum |u_r|^2 ) over matched nodes (columns; dimensionless); NaN if u_r == 0.
 double field_error(const Eigen::Matrix3Xd& u_dem, const Eigen::Matrix3Xd& u_ref);
+
+// ---- predicted time-integration error (C10) ----
+
+/// The explicit and implicit integrators of the two solvers.
+enum class TimeIntegrator {
+  central_difference,            ///< the DEM (D1-D2, leapfrog): period shortened
+  newmark_average_acceleration,  ///< the FEM (F4, beta = 1/4, gamma = 1/2): period lengthened
+};
+
+/// (C10) Circular frequency Omega [rad/s] of the discrete solution of u'' = -omega^2 u integrated with step h
+/// [s]: central difference Omega h = 2 asin(omega h / 2) (infinite for omega h >= 2: unstable), Newmark
+/// average acceleration Omega h = 2 atan(omega h / 2). omega itself for h = 0.
+double numerical_frequency(TimeIntegrator integrator, double omega, double h);
+
+/// (C10) C3 of one harmonic integrated with step h over a record of length D [s]: its phase error grows as
+/// phi(t) = (Omega - omega) t, and the record mean of |e^(i phi) - 1|^2 gives C3 = sqrt(2 - 2 sin(phi_D) /
+/// phi_D), phi_D = |Omega - omega| D (~ phi_D / sqrt(3) when small; sqrt(2) for an unstable step).
+double predicted_harmonic_c3(TimeIntegrator integrator, double frequency_hz, double h, double duration);
+
+/// (C10) Predicted C3 of a response r(t) integrated with step h: the harmonics of r's spectrum each drift as in
+/// predicted_harmonic_c3 over the record, C3 = sqrt(sum a_k^2 c_k^2 / sum a_k^2). The spectrum: r resampled
+/// onto a uniform grid of n = t.size() points, minus the line through its end values, Hann-windowed (against
+/// the leakage of a finite record into high bins), real FFT (GSL), power a_k^2 at f_k = k / (n dt). Only the
+/// harmonics the samples resolve (below their Nyquist frequency) are counted. NaN for fewer than 8 samples or
+/// a linear r.
+double predicted_spectral_c3(TimeIntegrator integrator, const std::vector<double>& t, const std::vector<double>& r,
+                             double h);
 
 // ---- convergence (C9) ----
 
