@@ -7,6 +7,10 @@ endif()
 add_library(compare STATIC ${compare_sources})
 target_include_directories(compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(compare PUBLIC model dem fem_ref CLI11::CLI11 GSL::gsl MPI::MPI_CXX)
+# The plot script by absolute path: __FILE__ is relative to the build folder when ccache rewrites paths
+# (base_dir), and the program runs from anywhere.
+target_compile_definitions(compare PRIVATE
+  MEMDEM_PLOT_SCRIPT_DEFAULT="${CMAKE_CURRENT_SOURCE_DIR}/python/memdem_plots.py")
 
 add_executable(memdem ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 target_link_libraries(memdem PRIVATE compare)

@@ -1009,7 +1009,7 @@ std::string last_line(const fs::path& file) {
 std::vector<std::string> run_plot_script(const std::string& kind, const fs::path& dir) {
   fs::path script;
   if (const char* env = std::getenv("MEMDEM_PLOT_SCRIPT")) script = env;
-  if (script.empty()) script = fs::path(__FILE__).parent_path().parent_path() / "python" / "memdem_plots.py";
+  if (script.empty()) script = MEMDEM_PLOT_SCRIPT_DEFAULT;
   if (!fs::exists(script)) {
     spdlog::warn("plots skipped: plot script {} not found (set MEMDEM_PLOT_SCRIPT)", script.string());
     return {};

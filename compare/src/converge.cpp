@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -22,6 +23,7 @@
 #include "compare/metrics.h"
 #include "compare/reference.h"
 #include "dem/dem.h"
+#include "dem/discretize.h"
 #include "fem_ref/fem.h"
 #include "model/errors.h"
 #include "model/reader.h"
@@ -181,6 +183,67 @@ model::Model level_model(const Study& s, const std::string& solver, double value
   return m;
 }
 
+// ---- estimated cost of a case, for dealing the cases to the ranks (only the ratios matter) ----
+/// DEM wall time per particle and step: the full step runs at ~7 M bond updates/s/core (doc/performance.md),
+/// with the particle pass and output about 2e-7 s per particle.
+constexpr double kDemSecondsPerParticleStep = 2e-7;
+/// FEM wall time per DOF and time step (a few Newton iterations with assembly and a sparse direct solve):
+/// 1e-5 s measured on the dynamic bend (66 DOFs, 300 steps, 0.26 s) and frame (3.3e3 DOFs, 1200 steps, 37 s).
+constexpr double kFemSecondsPerDofStep = 1e-5;
+/// DEM static relaxation: ~1500 steps per bond of the longest member chain and load level (the 10-bond bend
+/// took 44739 steps for 3 levels).
+constexpr double kDemRelaxationStepsPerBond = 1500;
+/// FEM static: Newton iterations per load step.
+constexpr double kFemIterationsPerLoadStep = 5;
+
+/// Estimated wall time [s] of one case from its model alone (deterministic: every rank deals alike).
+/// DEM: particles x steps, the step bounded by the axial wave over the shortest bond, dt_safety (L / c)
+/// (D13's omega_max ~ 2 c / L); FEM: DOFs x steps at the FEM's step (analysis.fem.dt, else analysis.dt, else
+/// the output interval).
+double estimate_case_cost(const model::Model& m, const std::string& solver) {
+  const bool dynamic = m.analysis.type == model::AnalysisType::dynamic;
+  const double n_levels = std::max<double>(1.0, static_cast<double>(m.analysis.load_factors.size()));
+  if (solver == "dem") {
+    double n_particles = static_cast<double>(m.n_nodes()), shortest = std::numeric_limits<double>::infinity();
+    int longest_chain = 1;
+    for (const auto& mem : m.members) {
+      const double L = model::member_length(m, mem);
+      const int nb = dem::n_member_bonds(m, L);
+      n_particles += nb - 1;
+      shortest = std::min(shortest, L / nb);
+      longest_chain = std::max(longest_chain, nb);
+    }
+    double steps = kDemRelaxationStepsPerBond * longest_chain * n_levels;
+    if (dynamic) {
+      double c = 0;
+      for (const auto& mat : m.materials)
+        if (mat.density > 0) c = std::max(c, std::sqrt(mat.E / mat.density));
+      const double dt = m.analysis.dt ? *m.analysis.dt
+                                      : (c > 0 ? m.analysis.dem.dt_safety * shortest / c : m.analysis.output_interval);
+      steps = dt > 0 ? m.analysis.duration / dt : 1.0;
+    }
+    return kDemSecondsPerParticleStep * n_particles * steps;
+  }
+  const auto& d = m.discretization;
+  double n_vertices = static_cast<double>(m.n_nodes());
+  for (const auto& mem : m.members) {
+    const double L = model::member_length(m, mem);
+    const int ne = d.fem_elements_per_member > 0 ? d.fem_elements_per_member
+                   : d.fem_max_element_length > 0
+                       ? std::max(1, static_cast<int>(std::ceil(L / d.fem_max_element_length - 1e-9)))
+                       : 1;
+    n_vertices += ne - 1;
+  }
+  double steps = n_levels * m.analysis.fem.load_steps * kFemIterationsPerLoadStep;
+  if (dynamic) {
+    const double dt = m.analysis.fem.dt ? *m.analysis.fem.dt
+                      : m.analysis.dt   ? *m.analysis.dt
+                                        : m.analysis.output_interval;
+    steps = dt > 0 ? m.analysis.duration / dt : 1.0;
+  }
+  return kFemSecondsPerDofStep * 6 * n_vertices * steps;
+}
+
 /// One case (solver, level) run by whichever rank owns it; returns what rank 0 needs, never throws.
 json run_case(const Study& s, const std::string& solver, std::size_t level, const fs::path& out, int threads) {
   const double value = s.levels[level];
@@ -295,6 +358,21 @@ int dominant_component(const json& c) {
 
 }  // namespace
 
+std::vector<int> deal_by_cost(const std::vector<double>& costs, int n_ranks) {
+  if (n_ranks < 1) throw std::invalid_argument("deal_by_cost: n_ranks must be >= 1");
+  std::vector<std::size_t> order(costs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return costs[a] > costs[b]; });
+  std::vector<double> load(static_cast<std::size_t>(n_ranks), 0.0);
+  std::vector<int> rank(costs.size(), 0);
+  for (std::size_t i : order) {
+    const auto least = std::min_element(load.begin(), load.end());  // the first of equal loads: lowest rank
+    rank[i] = static_cast<int>(least - load.begin());
+    *least += costs[i];
+  }
+  return rank;
+}
+
 json run_converge(const fs::path& study_file, const ConvergeOptions& o) {
   gsl_init();
   const Study s = read_study(study_file);
@@ -314,21 +392,39 @@ json run_converge(const fs::path& study_file, const ConvergeOptions& o) {
   struct Case {
     std::string solver;
     std::size_t level;
+    double cost = 0;  ///< estimated wall time [s]
   };
   std::vector<Case> cases;
   for (const auto& solver : s.solvers)
-    for (std::size_t l = 0; l < s.levels.size(); ++l) cases.push_back({solver, l});
-  // Finest levels are the most expensive: deal them out first so that ranks finish together.
-  std::stable_sort(cases.begin(), cases.end(), [](const Case& a, const Case& b) { return a.level > b.level; });
+    for (std::size_t l = 0; l < s.levels.size(); ++l)
+      cases.push_back({solver, l, estimate_case_cost(level_model(s, solver, s.levels[l]), solver)});
+  // Each rank runs its own cases, most expensive first (the order of deal_by_cost).
+  std::vector<double> costs;
+  for (const Case& c : cases) costs.push_back(c.cost);
+  const std::vector<int> owner = deal_by_cost(costs, size);
+  std::vector<std::size_t> order(cases.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return costs[a] > costs[b]; });
+  if (rank == 0 && size > 1) {
+    std::vector<double> load(static_cast<std::size_t>(size), 0.0);
+    std::vector<std::string> names(static_cast<std::size_t>(size));
+    for (std::size_t i : order) {
+      const auto r = static_cast<std::size_t>(owner[i]);
+      load[r] += cases[i].cost;
+      names[r] += (names[r].empty() ? "" : ", ") + cases[i].solver + " " + fmt(s.levels[cases[i].level], 6);
+    }
+    for (std::size_t r = 0; r < load.size(); ++r)
+      spdlog::info("converge: rank {} runs {} (estimated {:.3g} s)", r, names[r], load[r]);
+  }
 
   json mine = json::array();
   std::size_t n_mine = 0;
   for (std::size_t i = 0; i < cases.size(); ++i)
-    if (static_cast<int>(i % static_cast<std::size_t>(size)) == rank) ++n_mine;
+    if (owner[i] == rank) ++n_mine;
   const auto t_start = std::chrono::steady_clock::now();
   std::size_t done = 0;
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    if (static_cast<int>(i % static_cast<std::size_t>(size)) != rank) continue;
+  for (std::size_t i : order) {
+    if (owner[i] != rank) continue;
     const Case& c = cases[i];
     json r = run_case(s, c.solver, c.level, out, threads);
     ++done;

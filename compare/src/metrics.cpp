@@ -344,12 +344,13 @@ double predicted_spectral_c3(TimeIntegrator integrator, const std::vector<double
   // Leakage of an unwindowed record (its periodic extension jumps from the last value to the first) spreads
   // a 1/f^2 power tail into the high bins, whose phase error saturates: it would dominate the prediction.
   // Taking out the line through the end values and a Hann window leave the resolved harmonics.
-  const double first = x.front(), last = x.back();
+  const double first = x.front(), last = x.back(), scale = max_abs(x);
   for (std::size_t i = 0; i < n; ++i) {
     const double s = static_cast<double>(i) / static_cast<double>(n - 1);
     x[i] = (x[i] - first - (last - first) * s) * 0.5 * (1 - std::cos(two_pi * s));
   }
-  if (max_abs(x) == 0) return nan_value;
+  constexpr double round_off = 1e-12;  // what is left of a linear r after taking out its line
+  if (!(max_abs(x) > round_off * scale)) return nan_value;
   const std::vector<double> power = fft_power(std::move(x));
   const double D = t.back() - t.front();
   double num_sq = 0, den_sq = 0;

@@ -1,8 +1,10 @@
-// Metrics C1-C9 (compare/metrics.h) on synthetic signals with known answers, and the GCI procedure on a
-// published worked example (Celik et al. 2008, J. Fluids Eng. 130, 078001, Table 1).
+// Metrics C1-C10 (compare/metrics.h) on synthetic signals with known answers, the GCI procedure on a
+// published worked example (Celik et al. 2008, J. Fluids Eng. 130, 078001, Table 1), and the predicted
+// time-integration error (C10) against the closed forms of the two integrators.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -190,6 +192,164 @@ TEST(CompareMetrics, GciMatchesCelik2008WorkedExample) {
 
 TEST(CompareMetrics, GciRejectsLevelsNotFineToCoarse) {
   EXPECT_THROW(grid_convergence_index(0.2, 0.1, 0.4, 1, 2, 3), std::invalid_argument);
+}
+
+// ---- C6: the time shift must not jump between nearly equal peaks (issue 13, 1.5; 475f249 took the
+// difference of the global peak times) ----
+
+/// Two Gaussian pulses of width 0.03 s at 0.3 s and 0.7 s with the given heights, delayed by `shift` [s].
+std::vector<double> two_pulses(const std::vector<double>& t, double a1, double a2, double shift) {
+  return sample(t, [&](double x) {
+    return a1 * std::exp(-std::pow((x - 0.3 - shift) / 0.03, 2)) + a2 * std::exp(-std::pow((x - 0.7 - shift) / 0.03, 2));
+  });
+}
+
+TEST(CompareMetrics, TimeShiftIgnoresWhichOfTwoNearlyEqualPeaksIsHigher) {
+  // The reference's second pulse is 1e-3 higher, the DEM's first: the global peaks are 0.4 s apart, the
+  // signals 2.3 ms (475f249: C6 = -0.3977 s).
+  const std::vector<double> t = linspace(0, 1, 1001);
+  constexpr double shift = 2.3e-3, higher = 1 + 1e-3;
+  const auto r = two_pulses(t, 1.0, higher, 0.0);
+  const auto d = two_pulses(t, higher, 1.0, shift);
+  // Sub-sample parabola through the correlation of pulses 30 samples wide: a few % of the 1 ms sample.
+  constexpr double tol = 1e-4;  // [s]
+  EXPECT_NEAR(peak_time_shift(t, d, r), shift, tol);
+}
+
+TEST(CompareMetrics, TimeShiftOfAPureShiftIsTheShift) {
+  // A decaying two-mode response and the same 3.7 ms later (3.7 samples), and 2.1 ms earlier.
+  const std::vector<double> t = linspace(0, 2, 2001);
+  const auto f = [](double x) { return std::exp(-0.5 * x) * (std::sin(2 * pi * 3 * x) + 0.3 * std::sin(2 * pi * 11 * x)); };
+  const auto r = sample(t, f);
+  constexpr double tol = 1e-4;  // [s]: parabolic refinement of a smooth correlation peak, 1 ms samples
+  for (double shift : {3.7e-3, -2.1e-3}) {
+    std::vector<double> d(t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) d[i] = t[i] >= shift ? f(t[i] - shift) : 0.0;
+    EXPECT_NEAR(peak_time_shift(t, d, r), shift, tol) << shift;
+    EXPECT_NEAR(cross_correlation_lag(t, d, r, 0.1), shift, tol) << shift;
+  }
+}
+
+TEST(CompareMetrics, TimeShiftOfNoisyEqualAmplitudeOscillationsStaysWithinHalfAPeriod) {
+  // A steady 5 Hz oscillation (every peak equal) with independent 10 % noise on both signals, shifted by
+  // 4 ms: any peak of one may be the highest; 475f249 returned differences of whole periods.
+  const std::vector<double> t = linspace(0, 2, 4001);
+  constexpr double shift = 4e-3, noise = 0.1;
+  std::mt19937 gen(12345);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::vector<double> r(t.size()), d(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    r[i] = std::sin(2 * pi * 5 * t[i]) + noise * n01(gen);
+    d[i] = std::sin(2 * pi * 5 * (t[i] - shift)) + noise * n01(gen);
+  }
+  // White noise of 10 % over 20 periods moves the correlation peak by ~ noise / (omega sqrt(N)): ~5e-5 s.
+  constexpr double tol = 5e-4;  // [s]
+  EXPECT_NEAR(peak_time_shift(t, d, r), shift, tol);
+}
+
+// ---- C10: predicted time-integration error against the closed forms ----
+
+TEST(CompareMetrics, NumericalFrequencyIsThatOfEachIntegratorsRecurrence) {
+  // u'' = -w^2 u: the central difference gives u_{n+1} + u_{n-1} = (2 - (w h)^2) u_n, Newmark's average
+  // acceleration (1 + (w h)^2 / 4) (u_{n+1} + u_{n-1}) = 2 (1 - (w h)^2 / 4) u_n: both 2 cos(Omega h) u_n.
+  // Integrate each step by step and read Omega off the recurrence.
+  const double w = 2 * pi * 7.0;
+  for (double wh : {0.05, 0.3, 1.2}) {
+    const double h = wh / w;
+    // Central difference (leapfrog): v_{1/2} = v_0 + h/2 a_0, u_1 = u_0 + h v_{1/2}, ...
+    double u = 1, v = 0, a = -w * w * u;
+    std::vector<double> uc{u};
+    v += 0.5 * h * a;
+    for (int n = 0; n < 3; ++n) {
+      u += h * v;
+      a = -w * w * u;
+      v += h * a;
+      uc.push_back(u);
+    }
+    // Newmark beta = 1/4, gamma = 1/2.
+    u = 1, v = 0, a = -w * w * u;
+    std::vector<double> un{u};
+    for (int n = 0; n < 3; ++n) {
+      const double u_next = (u + h * v + 0.25 * h * h * a) / (1 + 0.25 * h * h * w * w);
+      const double a_next = -w * w * u_next;
+      v += 0.5 * h * (a + a_next);
+      u = u_next;
+      a = a_next;
+      un.push_back(u);
+    }
+    constexpr double tol = 1e-12;  // the recurrences hold to round-off
+    const double cos_c = std::cos(numerical_frequency(TimeIntegrator::central_difference, w, h) * h);
+    const double cos_n = std::cos(numerical_frequency(TimeIntegrator::newmark_average_acceleration, w, h) * h);
+    EXPECT_NEAR((uc[3] + uc[1]) / (2 * uc[2]), cos_c, tol) << wh;
+    EXPECT_NEAR((un[3] + un[1]) / (2 * un[2]), cos_n, tol) << wh;
+  }
+  // Leading order: the central difference shortens the period by (w h)^2 / 24, Newmark lengthens it by /12.
+  const double h = 0.01 / w;
+  constexpr double leading_order_tol = 1e-8;  // the next terms are O((w h)^4) = 1e-8
+  EXPECT_NEAR(w / numerical_frequency(TimeIntegrator::central_difference, w, h) - 1, -1e-4 / 24, leading_order_tol);
+  EXPECT_NEAR(w / numerical_frequency(TimeIntegrator::newmark_average_acceleration, w, h) - 1, 1e-4 / 12,
+              leading_order_tol);
+  EXPECT_EQ(numerical_frequency(TimeIntegrator::central_difference, w, 0.0), w);
+  EXPECT_TRUE(std::isinf(numerical_frequency(TimeIntegrator::central_difference, w, 2.5 / w)));
+}
+
+TEST(CompareMetrics, PredictedHarmonicC3MatchesTheSimulatedOscillator) {
+  // Integrate u'' = -w^2 u over 40 periods with each integrator and measure C3 against cos(w t): the
+  // prediction is the record mean of a linearly growing phase error, exact up to the O(1 / (w D)) of
+  // averaging sin^2 over a whole number of periods.
+  const double f = 2.0, w = 2 * pi * f, D = 20.0;
+  for (auto integrator : {TimeIntegrator::central_difference, TimeIntegrator::newmark_average_acceleration}) {
+    for (double wh : {0.02, 0.05}) {
+      const double h = wh / w;
+      const int n = static_cast<int>(std::lround(D / h));
+      std::vector<double> t(n + 1), num(n + 1), exact(n + 1);
+      double u = 1, v = 0, a = -w * w;
+      if (integrator == TimeIntegrator::central_difference) v += 0.5 * h * a;
+      for (int i = 0; i <= n; ++i) {
+        t[i] = i * h;
+        num[i] = u;
+        exact[i] = std::cos(w * t[i]);
+        if (integrator == TimeIntegrator::central_difference) {
+          u += h * v;
+          v += h * (-w * w * u);
+        } else {
+          const double u_next = (u + h * v + 0.25 * h * h * a) / (1 + 0.25 * h * h * w * w);
+          const double a_next = -w * w * u_next;
+          v += 0.5 * h * (a + a_next);
+          u = u_next;
+          a = a_next;
+        }
+      }
+      const double measured = relative_l2(t, num, exact);
+      const double predicted = predicted_harmonic_c3(integrator, f, h, t.back());
+      constexpr double rel_tol = 0.02;  // averaging over 40 periods
+      EXPECT_NEAR(predicted / measured, 1.0, rel_tol) << wh;
+    }
+  }
+  // Small phase errors: C3 = phi_D / sqrt(3); an unstable step: sqrt(2).
+  const double h = 1e-4 / w;
+  const double phi = (w - numerical_frequency(TimeIntegrator::central_difference, w, h)) * D;
+  EXPECT_NEAR(predicted_harmonic_c3(TimeIntegrator::central_difference, f, h, D), std::abs(phi) / std::sqrt(3.0),
+              1e-6 * std::abs(phi));
+  EXPECT_DOUBLE_EQ(predicted_harmonic_c3(TimeIntegrator::central_difference, f, 3.0 / w, D), std::sqrt(2.0));
+}
+
+TEST(CompareMetrics, PredictedSpectralC3OfOneHarmonicIsItsHarmonicPrediction) {
+  // A 50-period sine sampled 40 times a period: the windowed spectrum holds the harmonic in its bin and the
+  // two neighbours (Hann), whose predictions differ by ~6 %, weighted 1/16 each.
+  const double f = 5.0, D = 10.0;
+  const std::vector<double> t = linspace(0, D, 2001);
+  const auto r = sample(t, [&](double x) { return 0.2 + std::sin(2 * pi * f * x); });
+  for (auto integrator : {TimeIntegrator::central_difference, TimeIntegrator::newmark_average_acceleration}) {
+    const double h = 0.04 / (2 * pi * f);
+    const double single = predicted_harmonic_c3(integrator, f, h, D);
+    constexpr double rel_tol = 0.02;
+    EXPECT_NEAR(predicted_spectral_c3(integrator, t, r, h) / single, 1.0, rel_tol);
+  }
+  // A coarser step predicts more (second order), and a linear signal nothing.
+  EXPECT_GT(predicted_spectral_c3(TimeIntegrator::newmark_average_acceleration, t, r, 2e-3),
+            3.9 * predicted_spectral_c3(TimeIntegrator::newmark_average_acceleration, t, r, 1e-3));
+  EXPECT_TRUE(std::isnan(predicted_spectral_c3(TimeIntegrator::newmark_average_acceleration, t, t, 1e-3)));
 }
 
 }  // namespace

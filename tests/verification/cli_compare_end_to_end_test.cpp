@@ -87,6 +87,7 @@ TEST(CompareCli, MatchedStaticCantileverAgreesAndReportsClosedForm) {
   ASSERT_EQ(r.status, 0) << r.err;
   const json report = read_json(dir / "out" / "compare" / "report.json");
   EXPECT_EQ(report["mode"], "matched");
+  EXPECT_EQ(report["verdict"], "within") << report["flags"].dump();
   EXPECT_TRUE(report["agreement_ok"].get<bool>()) << report["flags"].dump();
   EXPECT_EQ(report["runs"]["fem"]["n_elements"], 5);  // one element per bond
   const json& tip = report["static"]["levels"][0]["stations"]["tip"];
@@ -126,21 +127,30 @@ TEST(CompareCli, MatchedStaticCantileverAgreesAndReportsClosedForm) {
   }
 }
 
+/// The dynamic cantilever of the tests: a sudden tip force, undamped, two fundamental periods (0.12 s), output
+/// every 0.25 ms, 9 particles; `fem_dt` the FEM reference's step ("" for the model's auto step).
+std::string dynamic_cantilever(const std::string& fem_dt) {
+  return "compare " + quoted(kModels / "cantilever.json") +
+         " --set discretization.dem.particles_per_member=9"
+         " --set 'analysis={\"type\": \"dynamic\", \"duration\": 0.12, \"dt\": \"auto\", \"output_interval\": "
+         "2.5e-4" + (fem_dt.empty() ? std::string() : ", \"fem\": {\"dt\": " + fem_dt + "}") + "}'";
+}
+
 TEST(CompareCli, MatchedDynamicCantileverWithinStatedTolerance) {
+  // The reference must be accurate to a quarter of the DEM's tolerance (C10): at the output interval (the
+  // FEM's auto step at 475f249) its own predicted C3 of the tip rotation is 0.028, at 1/16 of it 8e-4.
   const fs::path dir = scratch_dir("compare_dynamic");
-  const ProgramResult r = run_memdem(
-      "compare " + quoted(kModels / "cantilever.json") +
-          " --set discretization.dem.particles_per_member=9"
-          " --set 'analysis={\"type\": \"dynamic\", \"duration\": 0.12, \"dt\": \"auto\", \"output_interval\": 2.5e-4}'"
-          " -o out",
-      dir);
+  const ProgramResult r = run_memdem(dynamic_cantilever("1.5625e-5") + " -o out", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const json report = read_json(dir / "out" / "compare" / "report.json");
+  EXPECT_EQ(report["verdict"], "within") << report["flags"].dump();
   EXPECT_TRUE(report["agreement_ok"].get<bool>()) << report["flags"].dump();
+  EXPECT_EQ(report["runs"]["fem"]["dt_s"], 1.5625e-5);
   const json& uz = report["dynamic"]["stations"]["tip"]["uz_m"];
   ASSERT_TRUE(uz["compared"].get<bool>());
   EXPECT_LE(uz["C3"].get<double>(), report["expected_agreement"]["dynamic_C3"].get<double>());
   EXPECT_LE(uz["C3"].get<double>(), uz["expected_C3"].get<double>());
+  EXPECT_LE(uz["reference_predicted_C3"].get<double>(), 0.25 * uz["expected_C3"].get<double>());
   // The fundamental period of this cantilever is about 60 ms; over two periods the zero-crossing estimates of
   // both solvers agree to the integrators' period errors (~1e-3) plus the sampling of the crossings.
   constexpr double period_tol = 0.01;
@@ -150,6 +160,74 @@ TEST(CompareCli, MatchedDynamicCantileverWithinStatedTolerance) {
   ASSERT_GT(rows.size(), 100u);
   EXPECT_NE(std::find(rows[0].begin(), rows[0].end(), "tip.uz_m.dem"), rows[0].end());
   if (have_matplotlib()) expect_png(dir / "out" / "compare" / "history_tip.png");
+}
+
+// The FEM at its step 2.5e-4 s is too coarse to judge the DEM (its own predicted C3 of the tip rotation, 0.028,
+// is five times the DEM's tolerance): exit 4, verdict "reference_too_coarse", every output written.
+// 475f249 accepted it (exit 0, "within the expectation": the FEM's phase error loosened the tolerance).
+TEST(CompareCli, CoarseReferenceIsRefusedWithExitFourAndOutputsWritten) {
+  const fs::path dir = scratch_dir("compare_coarse_reference");
+  const ProgramResult r = run_memdem(dynamic_cantilever("2.5e-4") + " -o out", dir);
+  EXPECT_EQ(r.status, 4) << r.err;
+  const json report = read_json(dir / "out" / "compare" / "report.json");
+  EXPECT_EQ(report["verdict"], "reference_too_coarse");
+  EXPECT_FALSE(report["agreement_ok"].get<bool>());
+  ASSERT_FALSE(report["reference_check"].empty());
+  const json& c = report["reference_check"][0];
+  EXPECT_GT(c["reference_predicted_C3"].get<double>(), c["limit"].get<double>());
+  EXPECT_NE(r.out.find("REFERENCE TOO COARSE"), std::string::npos) << r.out;
+  for (const char* f : {"compare/report.md", "compare/history_overlay.csv", "compare/deformed.csv",
+                        "dem/summary.json", "dem/history.csv", "fem/summary.json", "fem/history.csv"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+}
+
+// A DEM relaxed only to 1e-2 of the load (static_tolerance) misses the matched FEM by more than the stated
+// C2 <= 1e-3: exit 4, verdict "outside", the failing metric named, every output written. 475f249: exit 0.
+TEST(CompareCli, AgreementOutsideExpectationExitsFourAndWritesEverything) {
+  const fs::path dir = scratch_dir("compare_outside");
+  const ProgramResult r = run_memdem("compare " + quoted(kModels / "cantilever.json") +
+                                         " --set discretization.dem.particles_per_member=6"
+                                         " --set analysis.dem.static_tolerance=0.05 -o out",
+                                     dir);
+  EXPECT_EQ(r.status, 4) << r.err;
+  const json report = read_json(dir / "out" / "compare" / "report.json");
+  EXPECT_EQ(report["verdict"], "outside");
+  ASSERT_FALSE(report["failing"].empty());
+  EXPECT_EQ(report["failing"][0]["metric"], "C2");
+  EXPECT_EQ(report["failing"][0]["station"], "tip");
+  EXPECT_GT(report["failing"][0]["value"].get<double>(), report["failing"][0]["expected"].get<double>());
+  EXPECT_NE(r.out.find("OUTSIDE the expectation"), std::string::npos) << r.out;
+  for (const char* f : {"compare/report.md", "compare/static_curve.csv", "compare/deformed.csv",
+                        "dem/summary.json", "fem/summary.json"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  EXPECT_NE(read_text(dir / "out" / "compare" / "report.md").find("**outside**"), std::string::npos);
+}
+
+// The solvers' history.csv keep the model's stations only; --field-histories keeps every particle's columns.
+// 475f249 wrote every particle's 9 columns for both solvers (128 MB each for 0.02 s of the dome).
+TEST(CompareCli, FieldHistoriesAreDroppedUnlessAsked) {
+  const auto header = [](const fs::path& csv) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    return line;
+  };
+  const std::string run = dynamic_cantilever("") + " --set analysis.duration=0.01 --no-plots -o out";
+  const fs::path d1 = scratch_dir("compare_fields_dropped");
+  const ProgramResult r1 = run_memdem(run, d1);
+  ASSERT_TRUE(r1.status == 0 || r1.status == 4) << r1.err;
+  for (const char* s : {"dem", "fem"}) {
+    const std::string h = header(d1 / "out" / s / "history.csv");
+    EXPECT_EQ(h.find("fs_"), std::string::npos) << s << ": " << h;
+    EXPECT_NE(h.find("tip.uz_m"), std::string::npos) << s << ": " << h;
+  }
+  const json report = read_json(d1 / "out" / "compare" / "report.json");
+  EXPECT_FALSE(report["dynamic"]["fields"].empty());  // C8 was still formed from them
+  const fs::path d2 = scratch_dir("compare_fields_kept");
+  const ProgramResult r2 = run_memdem(run + " --field-histories", d2);
+  ASSERT_TRUE(r2.status == 0 || r2.status == 4) << r2.err;
+  for (const char* s : {"dem", "fem"})
+    EXPECT_NE(header(d2 / "out" / s / "history.csv").find("fs_m0_1.uz_m"), std::string::npos) << s;
 }
 
 TEST(CompareCli, ConvergedModeRefinesFemUntilChangeBelowTolerance) {
@@ -166,6 +244,32 @@ TEST(CompareCli, ConvergedModeRefinesFemUntilChangeBelowTolerance) {
   EXPECT_EQ(ref[0]["n_elements"], 2);
   EXPECT_EQ(ref[1]["n_elements"], 4);
   EXPECT_LT(ref.back()["change"].get<double>(), 1e-6);
+  EXPECT_EQ(report["verdict"], "not_assessed");
+}
+
+// Converged mode, dynamic: every doubling of the FEM elements also halves the FEM time step (475f249 kept the
+// step of the output interval at every level, so the reference never converged in time). A reference that
+// does not converge within --max-refinements is too coarse: exit 4.
+TEST(CompareCli, ConvergedModeHalvesTheFemStepPerLevel) {
+  const std::string run = "compare " + quoted(kModels / "cantilever.json") +
+                          " --set discretization.dem.particles_per_member=3"
+                          " --set 'analysis={\"type\": \"dynamic\", \"duration\": 0.03, \"dt\": \"auto\", "
+                          "\"output_interval\": 5e-4}' --mode converged --max-refinements 2 --no-plots -o out";
+  const fs::path dir = scratch_dir("compare_converged_dynamic");
+  const ProgramResult strict = run_memdem(run + " --tolerance 1e-12", dir);
+  EXPECT_EQ(strict.status, 4) << strict.err;
+  const json report = read_json(dir / "out" / "compare" / "report.json");
+  EXPECT_EQ(report["verdict"], "reference_too_coarse");
+  const json& ref = report["runs"]["fem"]["refinement"];
+  ASSERT_EQ(ref.size(), 3u);
+  const double dt0 = ref[0]["dt_s"].get<double>();  // the model's FEM step (auto) on the matched mesh
+  EXPECT_GT(dt0, 0.0);
+  EXPECT_DOUBLE_EQ(ref[1]["dt_s"].get<double>(), dt0 / 2);
+  EXPECT_DOUBLE_EQ(ref[2]["dt_s"].get<double>(), dt0 / 4);
+  EXPECT_EQ(ref[2]["n_elements"], 8);
+  EXPECT_DOUBLE_EQ(report["runs"]["fem"]["dt_s"].get<double>(), dt0 / 4);
+  const ProgramResult loose = run_memdem(run + " --tolerance 0.5", scratch_dir("compare_converged_dynamic_loose"));
+  EXPECT_EQ(loose.status, 0) << loose.err;
 }
 
 TEST(CompareCli, ModalAnalysisIsBadInput) {

@@ -1,9 +1,9 @@
 #pragma once
 /// `memdem converge STUDY.json`: a refinement study (C9 of THEORY.md section 3, issue 5). The levels and
-/// solvers of a study are independent runs, distributed round-robin over the MPI ranks (rank 0 gathers, writes
-/// and reports); serial with one rank.
+/// solvers of a study are independent runs, dealt to the MPI ranks by estimated cost (deal_by_cost; rank 0
+/// gathers, writes and reports); serial with one rank.
 ///
-/// Study file (schema "memdem-study/1"):
+/// Study file (schema "memdem-study/1", documented key by key in doc/study-schema.md):
 /// `{"schema": "memdem-study/1", "name": "bend45_particles", "model": "../models/bend45_static.json",
 ///   "set": ["analysis.load_factors=[1]"], "parameter": "dem_particles_per_member", "levels": [6, 11, 21],
 ///   "solvers": ["dem", "fem"], "station": "tip", "reference": "finest"}`
@@ -19,6 +19,7 @@
 
 #include <filesystem>
 #include <ostream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -33,6 +34,11 @@ struct ConvergeOptions {
 /// Runs the study; returns convergence.json's content on rank 0 (an empty object on the other ranks).
 /// Bad study file: InputError (file, JSON path, value). Requires MPI to be initialised (fem_ref::Runtime).
 nlohmann::json run_converge(const std::filesystem::path& study_file, const ConvergeOptions& options);
+
+/// Longest processing time first (Graham 1969): the cases in decreasing cost (ties: lower index first), each
+/// onto the rank with the least estimated load so far (ties: lower rank). Returns the rank of every case;
+/// deterministic, so every rank computes the same assignment. `costs` in any unit >= 0; n_ranks >= 1.
+std::vector<int> deal_by_cost(const std::vector<double>& costs, int n_ranks);
 
 /// The terminal summary: per solver the levels, errors and wall times, the observed order and the GCI.
 void print_converge_summary(const nlohmann::json& result, std::ostream& os);
