@@ -76,6 +76,11 @@ struct Findings {
   }
 };
 
+/// The FEM integrates with HHT-alpha (alpha != 0), whose error C10 does not model (Newmark's is used).
+bool fem_run_model_is_hht(const model::Model& m) {
+  return m.analysis.fem.integrator == model::FemSettings::Integrator::hht && m.analysis.fem.hht_alpha != 0;
+}
+
 /// The FEM time step [s] of a dynamic run from its summary ("dt_s" in its "dynamic" block, or at the top).
 double fem_time_step(const json& summary) {
   if (summary.contains("dynamic") && summary["dynamic"].contains("dt_s")) return summary["dynamic"]["dt_s"].get<double>();
@@ -743,6 +748,7 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
             ? predicted_harmonic_c3(TimeIntegrator::newmark_average_acceleration, f_dom, h_fem, record)
             : 0.0;
     const double expected_c3 = kPhaseErrorSafety * predicted + kMatchedDynamicC3Floor;
+    const bool hht = fem_run_model_is_hht(model_in);
     report["expected_agreement"] = {
         {"mode", report["mode"]},
         {"dominant_frequency_Hz", num(f_dom)},
@@ -758,7 +764,10 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
                        "C10; key expected_C3) + " + fmt(kMatchedDynamicC3Floor) +
                        ", and the FEM's own predicted error (Newmark, C10; key reference_predicted_C3) at most " +
                        fmt(kReferenceShare) + " of that, else the reference is too coarse; at the dominant "
-                       "frequency alone C3 <= " + fmt(expected_c3)
+                       "frequency alone C3 <= " + fmt(expected_c3) +
+                       (hht ? "; the FEM integrates with HHT-alpha, predicted with Newmark's average-acceleration "
+                              "formula (its numerical damping and own period error are not modelled)"
+                            : "")
                  : "converged mode: the difference is the DEM's discretisation error (no bound stated); the verdict "
                    "checks that the FEM reference converged in elements and time step"}};
     report["dynamic"] = compare_dynamic(dem_model, hd, hf, field, cdir, findings, matched, expected_c3, h_fem, h_dem);

@@ -184,12 +184,14 @@ model::Model level_model(const Study& s, const std::string& solver, double value
 }
 
 // ---- estimated cost of a case, for dealing the cases to the ranks (only the ratios matter) ----
-/// DEM wall time per particle and step: the full step runs at ~7 M bond updates/s/core (doc/performance.md),
-/// with the particle pass and output about 2e-7 s per particle.
-constexpr double kDemSecondsPerParticleStep = 2e-7;
+/// DEM wall time per step: a fixed part (thread fork/join, output checks; ~1.2e-5 s measured on the 5- to
+/// 33-particle cantilevers, 2 threads) and a part per particle (3e-7 s: 1.4e-7 s at the full-step rate of
+/// doc/performance.md for large models, more for small ones).
+constexpr double kDemSecondsPerStep = 1.2e-5;
+constexpr double kDemSecondsPerParticleStep = 3e-7;
 /// FEM wall time per DOF and time step (a few Newton iterations with assembly and a sparse direct solve):
-/// 1e-5 s measured on the dynamic bend (66 DOFs, 300 steps, 0.26 s) and frame (3.3e3 DOFs, 1200 steps, 37 s).
-constexpr double kFemSecondsPerDofStep = 1e-5;
+/// 6-9e-6 s measured on the dynamic cantilever (30-198 DOFs, 240 steps) and the frame (3.3e3 DOFs, 1200 steps).
+constexpr double kFemSecondsPerDofStep = 8e-6;
 /// DEM static relaxation: ~1500 steps per bond of the longest member chain and load level (the 10-bond bend
 /// took 44739 steps for 3 levels).
 constexpr double kDemRelaxationStepsPerBond = 1500;
@@ -222,7 +224,7 @@ double estimate_case_cost(const model::Model& m, const std::string& solver) {
                                       : (c > 0 ? m.analysis.dem.dt_safety * shortest / c : m.analysis.output_interval);
       steps = dt > 0 ? m.analysis.duration / dt : 1.0;
     }
-    return kDemSecondsPerParticleStep * n_particles * steps;
+    return steps * (kDemSecondsPerStep + kDemSecondsPerParticleStep * n_particles);
   }
   const auto& d = m.discretization;
   double n_vertices = static_cast<double>(m.n_nodes());

@@ -3,7 +3,8 @@
 /// comparison or a study reads one: which columns hold the load and which the station's coordinates.
 ///
 /// Spec (JSON object; the `reference` of a study, the `--reference` file of `memdem compare`, or one element
-/// of the `references` list of a `<model name>.references.json` beside the tables):
+/// of the `references` list of a `<model name>.references.json` beside the tables; every key with its type,
+/// unit, range and examples in doc/reference-spec.md):
 /// `{"file": "bend45_continuum.csv", "label": "continuum", "station": "tip", "quantity": "position",
 ///   "load": "P_N", "load_per_factor": 300, "x": "x_cm", "y": "y_cm", "z": "z_cm", "scale": 1,
 ///   "where": {"source": "simo_vu_quoc_1986"}}`
