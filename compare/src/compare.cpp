@@ -9,7 +9,9 @@
 #include <memory>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -586,9 +588,10 @@ void drop_field_columns(const fs::path& file, const std::vector<std::string>& fi
     out << '\n';
   }
   out.close();
-  if (!out) {
-    fs::remove(tmp);
-    throw std::runtime_error("cannot write " + tmp.string() + " (disk full?)");
+  if (!out || in.bad()) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
   }
   fs::rename(tmp, file);
 }
@@ -811,14 +814,23 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
   }
   // The field stations' histories (every particle, 9 columns each) served C8 and deformed.csv; the solvers'
   // history.csv keep the model's stations unless asked to keep them all.
+  // A file that cannot be rewritten (a full disk) keeps its columns: a warning, not a lost report.
+  std::string field_note = "kept in dem/ and fem/history.csv (--field-histories)";
   if (!o.keep_field_histories) {
-    drop_field_columns(dem_run.dir / "history.csv", field);
-    if (matched) drop_field_columns(fem_run.dir / "history.csv", field);
-    for (const fs::path& d : fem_level_dirs) drop_field_columns(d / "history.csv", field);
+    field_note = "dropped from dem/ and fem/history.csv after use (deformed.csv holds the field at the C8 instants)";
+    std::vector<fs::path> files{dem_run.dir / "history.csv"};
+    if (matched) files.push_back(fem_run.dir / "history.csv");
+    for (const fs::path& d : fem_level_dirs) files.push_back(d / "history.csv");
+    for (const fs::path& f : files) {
+      try {
+        drop_field_columns(f, field);
+      } catch (const std::exception& e) {
+        spdlog::warn("compare: {} keeps every particle's columns: {}", f.string(), e.what());
+        field_note = "dropped after use, except where the rewrite failed (see the log)";
+      }
+    }
   }
-  report["field_histories"] = o.keep_field_histories ? "kept in dem/ and fem/history.csv (--field-histories)"
-                                                     : "dropped from dem/ and fem/history.csv after use "
-                                                       "(deformed.csv holds the field at the C8 instants)";
+  report["field_histories"] = field_note;
   report["published"] = published;
   report["flags"] = findings.flags;
   report["failing"] = findings.failing;
