@@ -37,7 +37,8 @@ struct ModelOptions {
 };
 
 void add_model_options(CLI::App& cmd, ModelOptions& o, bool with_out = true) {
-  cmd.add_option("MODEL", o.model_file, "model file (JSON, schema memdem-model/1, doc/model-schema.md)")->required();
+  cmd.add_option("MODEL", o.model_file, "model file (JSON, schema memdem-model/1, doc/model-schema.md)")
+      ->required();
   // One PATH=VALUE per --set, so that `--set K=V MODEL` leaves MODEL to the positional.
   cmd.add_option("--set", o.sets,
                  "override a model value by its JSON path, e.g. --set discretization.dem.particles_per_member=21 "
@@ -245,8 +246,9 @@ int run_cli(int argc, char** argv) {
   std::string cmp_mode = "matched", cmp_reference;
   CompareOptions cmp_opts;
   bool cmp_no_plots = false;
-  cmp_cmd->add_option("--mode", cmp_mode, "matched (FEM nodes at the DEM particles, lumped mass; default) or "
-                                          "converged (FEM refined until its change < --tolerance)")
+  cmp_cmd->add_option("--mode", cmp_mode,
+                      "matched (FEM nodes at the DEM particles, lumped mass; default) or converged (FEM elements "
+                      "doubled and, dynamic, its time step halved until its change < --tolerance)")
       ->check(CLI::IsMember({"matched", "converged"}));
   cmp_cmd->add_option("--tolerance", cmp_opts.converged_tolerance,
                       "converged mode: relative change of the FEM station results between doublings (default 1e-4)")
@@ -284,7 +286,8 @@ int run_cli(int argc, char** argv) {
   CLI::App* conv_cmd = app.add_subcommand("converge", "refinement study (particles, elements, dt)");
   conv_cmd->footer("Several ranks share the cases out by estimated cost: mpirun -np N memdem converge STUDY.json "
                    "(as root, OpenMPI also needs --allow-run-as-root).");
-  conv_cmd->add_option("STUDY", study_file, "study file (JSON, schema memdem-study/1, doc/study-schema.md)")->required();
+  conv_cmd->add_option("STUDY", study_file, "study file (JSON, schema memdem-study/1, doc/study-schema.md)")
+      ->required();
   conv_cmd->add_option("-o,--out", study_out, "output folder (default results/<study name>); tables in OUT/converge");
   bool conv_no_plots = false;
   int conv_threads = 0;
@@ -337,7 +340,8 @@ int run_cli(int argc, char** argv) {
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const bool ran = dem_cmd->parsed() || fem_cmd->parsed() || modal_cmd->parsed() || cmp_cmd->parsed();
-  if ((exit_code == 0 || exit_code == 4) && ran && verbosity >= 0) std::cerr << "memdem: done in " << seconds << " s\n";
+  if ((exit_code == 0 || exit_code == 4) && ran && verbosity >= 0)
+    std::cerr << "memdem: done in " << seconds << " s\n";
   return exit_code;
 }
 

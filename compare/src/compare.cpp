@@ -85,7 +85,8 @@ bool fem_run_model_is_hht(const model::Model& m) {
 
 /// The FEM time step [s] of a dynamic run from its summary ("dt_s" in its "dynamic" block, or at the top).
 double fem_time_step(const json& summary) {
-  if (summary.contains("dynamic") && summary["dynamic"].contains("dt_s")) return summary["dynamic"]["dt_s"].get<double>();
+  if (summary.contains("dynamic") && summary["dynamic"].contains("dt_s"))
+    return summary["dynamic"]["dt_s"].get<double>();
   if (summary.contains("dt_s")) return summary["dt_s"].get<double>();
   throw std::runtime_error("the FEM summary records no time step (dt_s)");
 }
@@ -198,11 +199,15 @@ json definitions() {
              "instants by a natural cubic spline (GSL), trapezoidal rule"},
       {"C4", "relative peak error (max|d| - max|r|) / max|r|"},
       {"C5", "max abs error max|d - r| / max|r|"},
-      {"C6", "time shift of the peak t_peak(d) - t_peak(r) [s] (parabolic refinement)"},
+      {"C6", "time shift of d against r [s]: the lag of their largest normalised cross-correlation within half a "
+             "dominant period of r (parabolic refinement); positive when the DEM lags"},
       {"C7", "period error (T_d - T_r) / T_r, periods from upward crossings of the mean; and dominant frequency "
              "by FFT (Hann window, GSL), error (f_d - f_r) / f_r"},
       {"C8", "field error sqrt(sum_nodes |u_d - u_r|^2 / sum_nodes |u_r|^2) over the matched nodes (every DEM "
              "particle centre)"},
+      {"C10", "predicted C3 of a time integrator over the reference's spectrum: per harmonic sqrt(2 - 2 sin(phi) / "
+              "phi), phi = |Omega - w| D, Omega h = 2 asin(w h / 2) (central difference, DEM) or 2 atan(w h / 2) "
+              "(Newmark average acceleration, FEM)"},
       {"rotation_error", "static |rot_d - rot_r| / |rot_r| of the rotation vectors"},
       {"r", "reference: the FEM (matched or converged) or a published table"}};
 }
@@ -315,7 +320,10 @@ json compare_static(const model::Model& m, const json& dem_summary, const json& 
              {"fem", {{"position", to_json(r.x)}, {"displacement", to_json(r.u)}, {"rotation", to_json(r.r)}}},
              {"C1", num(static_coordinate_error(r.x, d.x, 1e-12 * std::max(1.0, r.x.norm())))},
              {"C2", num(static_vector_error(r.x, d.x, x0))},
-             {"rotation_error", num(rot_scale > 0 ? (d.r - r.r).norm() / rot_scale : nan_value)},
+             {"C10", "predicted C3 of a time integrator over the reference's spectrum: per harmonic sqrt(2 - 2 sin(phi) / "
+              "phi), phi = |Omega - w| D, Omega h = 2 asin(w h / 2) (central difference, DEM) or 2 atan(w h / 2) "
+              "(Newmark average acceleration, FEM)"},
+      {"rotation_error", num(rot_scale > 0 ? (d.r - r.r).norm() / rot_scale : nan_value)},
              {"displacement_difference_m", to_json(d.u - r.u)}};
       const double c2 = static_vector_error(r.x, d.x, x0);
       if (matched && std::isfinite(c2) && c2 > kMatchedStaticC2)

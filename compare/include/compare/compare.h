@@ -1,6 +1,6 @@
 #pragma once
-/// `memdem compare`: the DEM and the FEM on one model, the metrics C1-C8 and C10 of THEORY.md section 3 at every
-/// station and component, report.json / report.md, plot data (CSV) and plots (THEORY.md section 3, issue 5).
+/// `memdem compare`: the DEM and the FEM on one model, the metrics C1-C8 and C10 of THEORY.md section 3 at
+/// every station and component, report.json / report.md, plot data (CSV) and plots (THEORY.md section 3, issue 5).
 ///
 /// Matched mode: the FEM runs on a copy of the model with one element per DEM bond (elements_per_member =
 /// particles_per_member - 1, or max_element_length = max_spacing: both solvers place their points on the true
