@@ -301,4 +301,15 @@ Eigen::Matrix<double, 12, 12> bond_local_stiffness(const BondSet& bonds, std::si
   return K;
 }
 
+Eigen::Matrix<double, 12, 12> corotated_bond_stiffness(const BondSet& bonds, const std::vector<Eigen::Quaterniond>& q,
+                                                       std::size_t b) {
+  const auto bi = static_cast<Eigen::Index>(b);
+  const auto pa = static_cast<std::size_t>(bonds.ends(0, bi)), pb = static_cast<std::size_t>(bonds.ends(1, bi));
+  const Eigen::Quaterniond qm = q[pa].slerp(0.5, q[pb]);
+  const Eigen::Matrix3d Et = (qm.toRotationMatrix() * bonds.frame0(bi)).transpose();
+  Eigen::Matrix<double, 12, 12> T = Eigen::Matrix<double, 12, 12>::Zero();
+  for (int k = 0; k < 4; ++k) T.block<3, 3>(3 * k, 3 * k) = Et;
+  return T.transpose() * bond_local_stiffness(bonds, b) * T;
+}
+
 }  // namespace memdem::dem

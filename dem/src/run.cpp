@@ -14,6 +14,7 @@
 #include "dem/dem.h"
 #include "dem/discretize.h"
 #include "dem/stable_step.h"
+#include "dem/static_relaxation.h"
 #include "dem/system.h"
 #include "model/errors.h"
 #include "model/writers.h"
@@ -25,11 +26,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-/// Scaled mass = this factor x the particle's Gershgorin row sum of |K| (dt = 1): omega_max^2 <= 1/factor,
-/// i.e. omega_max <= 1.42 < 2, leaving room for the relaxation damping (D13 with xi <= 0.35).
-constexpr double kMassScale = 0.5;
-/// Relaxation damping c is capped at this / dt (keeps the damped explicit step stable, D13).
-constexpr double kMaxRelaxationDamping = 0.5;
 /// Runaway guard: kinetic energy above this multiple of the energy put in stops the run.
 constexpr double kRunawayFactor = 1e6;
 /// Energy floor of the runaway guard [J] (a run with no input at all).
@@ -166,89 +162,37 @@ void check_masses(const model::Model& model, const Discretization& d) {
 }
 
 // ---------------------------------------------------------------------------------------------------------
-// Static analysis: dynamic relaxation per load level (THEORY 1.7).
+// Static analysis: the equilibrium of every load level (THEORY 1.7, dem/static_relaxation.h).
 void run_static(const model::Model& model, const Discretization& disc, System& sys, Outputs& out,
                 nlohmann::json& summary, Energy& energy, long& total_steps) {
-  const auto& A = model.analysis;
-  const auto& P = disc.particles;
-  const auto np = static_cast<Eigen::Index>(P.n_particles());
-  sys.beta = 0;
-  sys.enable_static_tracking();
-  if (A.dem.mass_scaling) {
-    // Equilibrium does not depend on mass: every particle gets the mass and isotropic inertia that give it
-    // the same local stable step dt = 1 (Gershgorin, D13).
-    const Eigen::Matrix2Xd rows = stiffness_row_sums(disc);
-    Eigen::VectorXd mass(np);
-    Eigen::Matrix3Xd inertia(3, np);
-    for (Eigen::Index p = 0; p < np; ++p) {
-      mass(p) = std::max(kMassScale * rows(0, p), 1e-300);
-      inertia.col(p).setConstant(std::max(kMassScale * rows(1, p), 1e-300));
-    }
-    sys.set_masses(std::move(mass), std::move(inertia));
-    sys.dt = 1.0;
-  } else {
-    check_masses(model, disc);
-    const StableStep st = stable_step(disc, sys.mass_view(), 0, 0);
-    sys.dt = A.dem.dt_safety * st.dt_undamped;
-  }
-  summary["dt"] = sys.dt;
-  summary["mass_scaling"] = A.dem.mass_scaling;
+  const StaticRelaxation::Options opt = StaticRelaxation::Options::from_model(model);
+  if (opt.solver != StaticSolver::preconditioned && !opt.mass_scaling) check_masses(model, disc);
+  StaticRelaxation relax(model, disc, sys, opt);
+  summary["dt"] = relax.dt();
   summary["history_time"] = "load_factor";
+  const auto record_settings = [&] {
+    const nlohmann::json j = relax.summary();
+    for (const auto& [k, v] : j.items()) summary[k] = v;
+  };
+  record_settings();
+  spdlog::info("dem static: solver {}, tolerance {:.3g}, at most {} {} per level", static_solver_name(opt.solver),
+               opt.tolerance, opt.max_steps, opt.solver == StaticSolver::preconditioned ? "iterations" : "steps");
   nlohmann::json levels = nlohmann::json::array();
-  const double c_max = kMaxRelaxationDamping / sys.dt;
-  double c = 0;  // carried over from level to level: the previous estimate is a good start
   const auto t0 = Clock::now();
-  auto last_progress = Clock::now();
-  for (double factor : A.load_factors) {
-    sys.set_static_loads(factor);
-    sys.v.setZero();
-    sys.L.setZero();
-    sys.f_int_old = sys.f_int;
-    sys.t_int_old = sys.t_int;
-    sys.u_start = sys.u;
-    sys.rot_acc.setZero();
-    // The converged step's evaluation consumed the last rotation increments: none are pending.
-    std::fill(sys.dq.begin(), sys.dq.end(), Eigen::Quaterniond::Identity());
-    double residual = 1;
-    long steps = 0;
-    bool converged = false;
-    while (steps < A.dem.static_max_steps) {
-      sys.mass_damping = c;
-      sys.evaluate_bonds();
-      const StepSums s = sys.kick();
-      residual = s.load2 > 0 ? std::sqrt(s.residual2 / s.load2) : std::sqrt(s.residual2);
-      ++steps;
-      // Energies of the pseudo-dynamics (scaled masses): the relaxation damping dissipates W_ext - E_strain.
-      energy.external_work += s.external_work;
-      energy.damping += s.damping;
-      if (!std::isfinite(residual)) {
-        const int p = sys.first_non_finite();
-        throw NumericalError("static relaxation diverged at load factor " + sci(factor) + ", step " +
-                             std::to_string(steps) + ": non-finite residual (particle " + std::to_string(p) +
-                             ", near node '" + nearest_node(model, disc, p) + "')");
-      }
-      if (residual < A.dem.static_tolerance) {
-        converged = true;
-        break;
-      }
-      sys.drift();
-      // Damping near critical for the lowest mode: c = 2 omega, omega^2 from the secant Rayleigh quotient of
-      // the displacement since the level started.
-      // If the secant estimate is unusable (large rotations can make it non-positive), fall back to the last
-      // increment's quotient (biased high: over- rather than under-damped); never leave c at 0.
-      if (s.rq_den > 0 && s.rq_num > 0)
-        c = std::min(c_max, 2 * std::sqrt(s.rq_num / s.rq_den));
-      else if (s.rq2_den > 0 && s.rq2_num > 0)
-        c = std::min(c_max, 2 * std::sqrt(s.rq2_num / s.rq2_den));
-      if (seconds_since(last_progress) > kProgressInterval) {
-        last_progress = Clock::now();
-        spdlog::info("dem static: factor {} step {} residual {:.3e} damping {:.3e}", factor, steps, residual, c);
-      }
+  for (double factor : model.analysis.load_factors) {
+    const StaticLevel lv = relax.relax(factor);
+    total_steps += lv.steps;
+    energy.external_work = relax.external_work();
+    energy.damping = relax.dissipated();
+    if (lv.bad_particle >= 0 || !std::isfinite(lv.residual)) {
+      const int p = lv.bad_particle;
+      throw NumericalError("static relaxation diverged at load factor " + sci(factor) + ", step " +
+                           std::to_string(lv.steps) + ": non-finite residual (particle " + std::to_string(p) +
+                           ", near node '" + nearest_node(model, disc, p) + "')");
     }
-    sys.v.setZero();
-    sys.L.setZero();
-    total_steps += steps;
-    nlohmann::json lv{{"load_factor", factor}, {"residual", residual}, {"converged", converged}, {"steps", steps}};
+    nlohmann::json js{{"load_factor", factor}, {"residual", lv.residual}, {"converged", lv.converged},
+                      {"steps", lv.steps}, {"wall_time_s", lv.seconds}};
+    if (opt.solver == StaticSolver::preconditioned) js["factorizations"] = lv.factorizations;
     nlohmann::json st = nlohmann::json::object();
     for (const auto& sm : disc.stations) {
       const StationValue v = station_value(sys, sm);
@@ -256,18 +200,23 @@ void run_static(const model::Model& model, const Discretization& disc, System& s
                      {"displacement", vec_json(v.displacement)},
                      {"rotation", vec_json(v.rotation)}};
     }
-    lv["stations"] = st;
-    levels.push_back(lv);
+    js["stations"] = st;
+    levels.push_back(js);
     summary["static"] = {{"levels", levels}};
     summary["steps"] = total_steps;
+    record_settings();
     out.history(factor, sys);
     out.snapshot(factor, sys);
-    spdlog::info("dem static: load factor {} {} after {} steps, residual {:.3e} ({:.2f} s)", factor,
-                 converged ? "converged" : "NOT converged", steps, residual, seconds_since(t0));
-    if (!converged)
-      throw NumericalError("static relaxation did not converge at load factor " + sci(factor) + " within " +
-                           std::to_string(A.dem.static_max_steps) + " steps (analysis.dem.static_max_steps): "
-                           "residual " + sci(residual) + " > tolerance " + sci(A.dem.static_tolerance));
+    spdlog::info("dem static: load factor {} {} after {} {}, residual {:.3e} ({:.2f} s)", factor,
+                 lv.converged ? "converged" : "NOT converged", lv.steps,
+                 opt.solver == StaticSolver::preconditioned ? "iterations" : "steps", lv.residual, seconds_since(t0));
+    if (!lv.converged)
+      throw NumericalError("static relaxation (" + std::string(static_solver_name(opt.solver)) +
+                           ") did not converge at load factor " + sci(factor) + " within " +
+                           std::to_string(opt.max_steps) + " " +
+                           (opt.solver == StaticSolver::preconditioned ? "iterations" : "steps") +
+                           " (analysis.dem.static_max_steps): residual " + sci(lv.residual) + " > tolerance " +
+                           sci(opt.tolerance));
   }
   energy.strain = sys.strain_energy();
   energy.kinetic = 0;  // velocities are zeroed after each level

@@ -2,6 +2,8 @@
 
 #include "dem/system.h"
 
+#include "dem/static_relaxation.h"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -169,17 +171,6 @@ void System::prepare_bond_arrays() {
   loads_dashpots_ = dashpots;
 }
 
-void System::enable_static_tracking() {
-  track_static = true;
-  const auto np = u.cols();
-  f_int.setZero(3, np);
-  t_int.setZero(3, np);
-  f_int_old.setZero(3, np);
-  t_int_old.setZero(3, np);
-  u_start = u;
-  rot_acc.setZero(3, np);
-}
-
 void System::set_loads(double t) {
   f_ext.setZero();
   t_ext.setZero();
@@ -226,6 +217,18 @@ void System::enable_implicit_damping() {
   gf_.setZero(6, u.cols());
   spin_.setZero(6, u.cols());
   gathered_.setZero(12, u.cols());
+}
+
+void System::gather_bond_loads(Eigen::Matrix<double, 6, Eigen::Dynamic>& out) const {
+  const long np = static_cast<long>(disc_.particles.n_particles());
+  out.resize(6, np);
+  const int nt = np < parallel_minimum ? 1 : (threads > 0 ? threads : omp_get_max_threads());
+#pragma omp parallel for schedule(static) num_threads(nt)
+  for (long pl = 0; pl < np; ++pl) {
+    Eigen::Vector3d fi, ti, fd, td;
+    gather(pl, fi, ti, fd, td);
+    out.col(pl) << fi, ti;
+  }
 }
 
 void System::gather(long pl, Eigen::Vector3d& fi, Eigen::Vector3d& ti, Eigen::Vector3d& fd,
@@ -304,7 +307,7 @@ void System::kick_particle(long pl, double* sums) {
   }
 
   double res2 = 0, load2 = 0, rq_num = 0, rq_den = 0, rq2_num = 0, rq2_den = 0;
-  if (track_static) {
+  if (StaticTracking* st = static_tracking) {
     // Out-of-balance spring + external loads over the free DOFs (fi, ti hold no dashpots: beta = 0).
     const Eigen::Vector3d spring_f = fi - fd, spring_t = ti - td;
     for (int c = 0; c < 3; ++c) {
@@ -317,17 +320,25 @@ void System::kick_particle(long pl, double* sums) {
         load2 += te(c) * te(c);
       }
     }
-    // Secant Rayleigh quotient of the displacement since the level started (Underwood 1983):
-    // (u . K u) / (u . M u) with K u ~ -(f(u) - f(u_start)); u is dominated by the slow modes.
-    const Eigen::Vector3d du = u.col(p) - u_start.col(p), dth = rot_acc.col(p);
-    rq_num = -(du.dot(spring_f - f_int_old.col(p)) + dth.dot(spring_t - t_int_old.col(p)));
+    // Rayleigh quotient (u . K u) / (u . M u) of the displacement u since the level started (Underwood 1983;
+    // u is dominated by the slow modes): secant, K u ~ -(f(u) - f(u_start)), or (diagonal_quotient) with
+    // Underwood's local diagonal stiffness of the last step, K_ii ~ -(f_i(n) - f_i(n-1)) / du_i(n-1/2).
+    const Eigen::Vector3d du = u.col(p) - st->u_start.col(p), dth = st->rot_acc.col(p);
+    const Eigen::Vector3d ddu = h * v_old, ddth = h * w_old;
+    if (st->diagonal_quotient) {
+      for (int c = 0; c < 3; ++c) {
+        if (ddu(c) != 0) rq_num -= du(c) * du(c) * (spring_f(c) - st->f_int(c, p)) / ddu(c);
+        if (ddth(c) != 0) rq_num -= dth(c) * dth(c) * (spring_t(c) - st->t_int(c, p)) / ddth(c);
+      }
+    } else {
+      rq_num = -(du.dot(spring_f - st->f_int_old.col(p)) + dth.dot(spring_t - st->t_int_old.col(p)));
+    }
     rq_den = m * du.squaredNorm() + dth.dot(J.times(dth));
     // Fallback: Rayleigh quotient of the last step's increment, K du ~ -(f(n) - f(n-1)).
-    const Eigen::Vector3d ddu = h * v_old, ddth = h * w_old;
-    rq2_num = -(ddu.dot(spring_f - f_int.col(p)) + ddth.dot(spring_t - t_int.col(p)));
+    rq2_num = -(ddu.dot(spring_f - st->f_int.col(p)) + ddth.dot(spring_t - st->t_int.col(p)));
     rq2_den = m * ddu.squaredNorm() + ddth.dot(J.times(ddth));
-    f_int.col(p) = spring_f;
-    t_int.col(p) = spring_t;
+    st->f_int.col(p) = spring_f;
+    st->t_int.col(p) = spring_t;
   }
 
   // (D4) kick of translations; supports zero the restrained velocity components (global axes).
@@ -399,9 +410,9 @@ void System::drift_block(long p0, long p1) {
     u.col(p) += h * v.col(p);
     const bool any_rot = fx[3] || fx[4] || fx[5];
     // omega(n+1/2) = J(q(n))^-1 L(n+1/2), as the kick formed it (its restrained components are zero).
-    if (track_static || (any_rot && !(fx[3] && fx[4] && fx[5]))) {
+    if (static_tracking || (any_rot && !(fx[3] && fx[4] && fx[5]))) {
       const Eigen::Vector3d w = angular_velocity(p);
-      if (track_static) rot_acc.col(p) += h * w;
+      if (static_tracking) static_tracking->rot_acc.col(p) += h * w;
       if (any_rot && !(fx[3] && fx[4] && fx[5]) && L.col(p).squaredNorm() != 0) {
         // Partially restrained rotation: spin with the projected omega (restrained components exactly zero);
         // the gyroscopic precession of the free rotor would re-introduce them. Few particles, first order in
@@ -658,8 +669,7 @@ std::size_t System::memory_bytes() const {
                   bytes_of(P.adj_side);
   n += bytes_of(B.ends) + bytes_of(B.type) + bytes_of(B.types) + bytes_of(B.member);
   n += bytes_of(u) + bytes_of(v) + bytes_of(q) + bytes_of(dq) + bytes_of(L) + bytes_of(mass_) +
-       bytes_of(inertia_) + bytes_of(f_ext) + bytes_of(t_ext) + bytes_of(load_slot_) + bytes_of(f_int) + bytes_of(t_int) +
-       bytes_of(f_int_old) + bytes_of(t_int_old) + bytes_of(u_start) + bytes_of(rot_acc) + bytes_of(sums_) +
+       bytes_of(inertia_) + bytes_of(f_ext) + bytes_of(t_ext) + bytes_of(load_slot_) + bytes_of(sums_) +
        bytes_of(gf_) + bytes_of(spin_) + bytes_of(gathered_);
   const auto& S = bond_state;
   n += bytes_of(S.d_old) + bytes_of(S.def_old);

@@ -705,12 +705,17 @@ class Builder {
   }
 
   void dem_settings(const json& o, const std::string& p, DemSettings& s) {
-    if (!c_.object(o, p, {"dt_safety", "allow_unstable_dt", "static_tolerance", "static_max_steps", "mass_scaling"}))
+    if (!c_.object(o, p, {"dt_safety", "allow_unstable_dt", "static_tolerance", "static_solver", "static_max_steps",
+                          "mass_scaling"}))
       return;
     if (const auto v = c_.number(o, p, "dt_safety", Quantity::dimensionless, left_open(0, 1), false)) s.dt_safety = *v;
     if (const auto v = c_.boolean(o, p, "allow_unstable_dt", false)) s.allow_unstable_dt = *v;
     if (const auto v = c_.number(o, p, "static_tolerance", Quantity::dimensionless, Range::positive(), false))
       s.static_tolerance = *v;
+    if (const auto v = c_.choice(o, p, "static_solver",
+                                 {"preconditioned", "secant_damping", "kinetic_damping", "fire", "adaptive_damping"},
+                                 false))
+      s.static_solver = static_cast<DemStaticSolver>(*v);
     if (const auto v = c_.integer(o, p, "static_max_steps", 1, false)) s.static_max_steps = *v;
     if (const auto v = c_.boolean(o, p, "mass_scaling", false)) s.mass_scaling = *v;
   }

@@ -111,6 +111,12 @@ double bond_strain_energy(const BondSet& bonds, const Eigen::Matrix<double, 6, 1
 /// constants (D10), i.e. the Jacobian of the bond law (tested by finite differences).
 Eigen::Matrix<double, 12, 12> bond_local_stiffness(const BondSet& bonds, std::size_t b);
 
+/// The stiffness of bond_local_stiffness() in global axes, in the bond frame carried by the geodesic mean of
+/// its particles' rotations `q` (since t = 0): T^T K_local T with T = blockdiag(E^T x 4), E = R(q_m) E0.
+/// The static preconditioner's bond stiffness (R2); the same corotation as the implicit damping's K_f (I1).
+Eigen::Matrix<double, 12, 12> corotated_bond_stiffness(const BondSet& bonds, const std::vector<Eigen::Quaterniond>& q,
+                                                       std::size_t b);
+
 /// Rotation vector of a unit quaternion [rad] (SO(3) logarithm; the shorter rotation).
 Eigen::Vector3d rotation_vector(const Eigen::Quaterniond& q);
 /// Unit quaternion of a rotation vector [rad] (exponential map).

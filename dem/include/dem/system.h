@@ -20,6 +20,8 @@
 
 namespace memdem::dem {
 
+struct StaticTracking;
+
 /// A nodal load moved onto its particle.
 struct ParticleLoad {
   int particle = -1;
@@ -45,17 +47,17 @@ class System {
 
   // ---- settings (public on purpose: a plain parameter block) ----
   double dt = 0;             ///< [s]
-  double mass_damping = 0;   ///< alpha of (D11) [1/s] (static: the relaxation damping c)
+  double mass_damping = 0;   ///< alpha of (D11) [1/s] (explicit statics: the relaxation damping c)
   double beta = 0;           ///< Rayleigh stiffness factor of (D12) [s]
   bool total_law = false;    ///< (D9) instead of (D7)
   int threads = 0;           ///< OpenMP threads, 0: default
   /// Below this many bonds / particles a loop runs on one thread: forking costs more than the work, and on
   /// a shared machine a barrier can wait milliseconds for a descheduled thread. Results do not depend on it.
   long parallel_minimum = 4096;
-  /// Static relaxation: compute residual and Rayleigh-quotient sums. Set by enable_static_tracking(), which
-  /// also sizes the arrays it needs (f_int ... rot_acc stay empty otherwise).
-  bool track_static = false;
-  void enable_static_tracking();
+  /// Explicit static relaxation (dem/static_relaxation.h): while set, the kick computes the residual and
+  /// Rayleigh-quotient sums of StepSums and fills the tracked spring loads, the drift accumulates the
+  /// rotations. Not owned; null otherwise.
+  StaticTracking* static_tracking = nullptr;
   /// damping.integration "implicit": the stiffness dashpots' change over the step taken implicitly (I1 of
   /// dem/implicit_damping.h); null: explicit. Set it up with enable_implicit_damping() after dt and beta.
   std::unique_ptr<ImplicitDamping> implicit;
@@ -101,10 +103,6 @@ class System {
   Eigen::Matrix3Xd f_ext, t_ext;
   /// Column of particle p in f_ext / t_ext, or -1.
   int load_slot(long p) const { return load_slot_[static_cast<std::size_t>(p)]; }
-  Eigen::Matrix3Xd f_int, t_int;           ///< static: spring loads gathered at the particles [N], [N m]
-  Eigen::Matrix3Xd f_int_old, t_int_old;   ///< static: spring loads at the start of the load level
-  Eigen::Matrix3Xd u_start;                ///< static: displacements at the start of the load level [m]
-  Eigen::Matrix3Xd rot_acc;                ///< static: rotation accumulated since the level start [rad]
 
   /// Sets f_ext, t_ext at time t [s] (dead loads x functions) or, with `factor`, reference loads x factor.
   void set_loads(double t);
@@ -115,6 +113,9 @@ class System {
 
   /// Evaluates all bonds at the current u, q (dq consumed), in parallel over bonds.
   void evaluate_bonds();
+  /// The bond loads of the last evaluation gathered at each particle (D4; spring + dashpot), in parallel over
+  /// particles, in the kick's fixed order: rows 0-2 force [N], rows 3-5 torque about the centre [N m].
+  void gather_bond_loads(Eigen::Matrix<double, 6, Eigen::Dynamic>& out) const;
   /// Gather and kick of every particle (parallel over particles): v, L to the next half step;
   /// returns the step's sums (energies at the new half step, static residual at the current u).
   StepSums kick();

@@ -107,12 +107,16 @@ struct Damping {
 
 enum class AnalysisType { static_, dynamic, modal };
 
+/// analysis.dem.static_solver (dem/static_relaxation.h).
+enum class DemStaticSolver { preconditioned, secant_damping, kinetic_damping, fire, adaptive_damping };
+
 struct DemSettings {
   double dt_safety = 0.8;
   bool allow_unstable_dt = false;
   double static_tolerance = 1e-6;
-  long static_max_steps = 2000000;
-  bool mass_scaling = true;
+  DemStaticSolver static_solver = DemStaticSolver::preconditioned;
+  std::optional<long> static_max_steps;  ///< empty: the solver's default (1000 iterations, 2e6 explicit steps)
+  std::optional<bool> mass_scaling;      ///< explicit static solvers; empty: true
 };
 
 struct FemSettings {
