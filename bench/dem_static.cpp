@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   CLI::App app{"DEM static relaxation benchmark (issue 13, item 2.2)"};
   std::string file, solver = "preconditioned", out;
   std::vector<std::string> sets;
-  int repeats = 3, threads = 1, anderson = -1;
+  int repeats = 3, threads = 1, krylov = -1;
   long max_steps = 0;
   bool block_diagonal = false;
   double max_step_angle = 0, refactor_angle = 0, substep_angle = 0, increment_tolerance = 0;
@@ -58,10 +58,12 @@ int main(int argc, char** argv) {
   app.add_option("--solver", solver, "preconditioned | secant_damping | kinetic_damping | fire | adaptive_damping");
   app.add_option("--repeats", repeats, "timed repeats (results must be identical)")->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "OpenMP threads")->check(CLI::PositiveNumber);
-  app.add_option("--anderson", anderson, "preconditioned: Anderson depth (0: modified Newton)");
+  app.add_option("--krylov", krylov, "preconditioned: most Krylov iterations per Newton iteration (0: modified Newton)");
   app.add_flag("--block-diagonal", block_diagonal, "preconditioned: 6x6 particle blocks of K_f only");
   app.add_option("--max-steps", max_steps, "per level (default: the model's, or the solver's default)");
-  app.add_option("--max-step-angle", max_step_angle, "preconditioned: R5 bound [rad]");
+  app.add_option("--max-step-angle", max_step_angle, "preconditioned: R5 bound, total law [rad]");
+  double path_angle = 0;
+  app.add_option("--path-angle", path_angle, "preconditioned: R5 bound, incremental law [rad]");
   app.add_option("--refactor-angle", refactor_angle, "preconditioned: R7 bound [rad]");
   app.add_option("--substep-angle", substep_angle, "preconditioned, incremental law: R6 bound [rad]");
   app.add_option("--increment-tolerance", increment_tolerance, "preconditioned: R5 residual before a load increment");
@@ -76,10 +78,11 @@ int main(int argc, char** argv) {
     const memdem::model::Model model = memdem::model::load_model(file, ov);
     dem::StaticRelaxation::Options opt = dem::StaticRelaxation::Options::from_model(model);
     opt.solver = solver_of(solver);
-    if (anderson >= 0) opt.anderson_depth = anderson;
+    if (krylov >= 0) opt.krylov_max = krylov;
     opt.block_diagonal = block_diagonal;
     if (max_steps > 0) opt.max_steps = max_steps;
     if (max_step_angle > 0) opt.max_step_angle = max_step_angle;
+    if (path_angle > 0) opt.path_angle = path_angle;
     if (refactor_angle > 0) opt.refactor_angle = refactor_angle;
     if (substep_angle > 0) opt.substep_angle = substep_angle;
     if (geometric == "none") opt.geometric_stiffness = dem::GeometricStiffness::none;
@@ -110,7 +113,8 @@ int main(int argc, char** argv) {
         }
         levels.push_back({{"load_factor", f}, {"steps", lv.steps}, {"residual", lv.residual},
                           {"converged", lv.converged}, {"factorizations", lv.factorizations},
-                          {"load_increments", lv.load_increments},
+                          {"load_increments", lv.load_increments}, {"load_cuts", lv.load_cuts},
+                          {"krylov_iterations", lv.krylov_iterations}, {"evaluations", lv.evaluations},
                           {"seconds", lv.seconds}, {"positions", st}});
         if (!lv.converged) break;
       }

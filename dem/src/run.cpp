@@ -192,7 +192,13 @@ void run_static(const model::Model& model, const Discretization& disc, System& s
     }
     nlohmann::json js{{"load_factor", factor}, {"residual", lv.residual}, {"converged", lv.converged},
                       {"steps", lv.steps}, {"wall_time_s", lv.seconds}};
-    if (opt.solver == StaticSolver::preconditioned) js["factorizations"] = lv.factorizations;
+    if (opt.solver == StaticSolver::preconditioned) {
+      js["krylov_iterations"] = lv.krylov_iterations;
+      js["evaluations"] = lv.evaluations;
+      js["factorizations"] = lv.factorizations;
+      js["load_increments"] = lv.load_increments;
+      js["load_cuts"] = lv.load_cuts;
+    }
     nlohmann::json st = nlohmann::json::object();
     for (const auto& sm : disc.stations) {
       const StationValue v = station_value(sys, sm);
@@ -210,6 +216,16 @@ void run_static(const model::Model& model, const Discretization& disc, System& s
     spdlog::info("dem static: load factor {} {} after {} {}, residual {:.3e} ({:.2f} s)", factor,
                  lv.converged ? "converged" : "NOT converged", lv.steps,
                  opt.solver == StaticSolver::preconditioned ? "iterations" : "steps", lv.residual, seconds_since(t0));
+    if (!lv.converged && std::isfinite(lv.failed_at))
+      throw NumericalError("static relaxation (preconditioned) did not converge at load factor " + sci(factor) +
+                           ": Newton failed at load factor " + sci(lv.failed_at) + " even with load increments cut "
+                           "to 1e-6 of the level, after " + std::to_string(lv.steps) + " iterations: residual " +
+                           sci(lv.residual) + " > tolerance " + sci(opt.tolerance) +
+                           (relax.summary().value("stiffness_shift", 0.0) > 0 ||
+                                    relax.summary().value("unheld_dofs", 0L) > 0
+                                ? " (the linearised stiffness is singular: a mechanism, an unsupported part or a "
+                                  "particle on no bond?)"
+                                : " (a limit point or bifurcation of the load path, or an ill-conditioned model?)"));
     if (!lv.converged)
       throw NumericalError("static relaxation (" + std::string(static_solver_name(opt.solver)) +
                            ") did not converge at load factor " + sci(factor) + " within " +

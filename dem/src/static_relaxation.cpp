@@ -30,25 +30,35 @@ using Block = BlockLDLT::Block;
 constexpr double kMassScale = 0.5;
 /// Explicit solvers: the relaxation damping c is capped at this / dt (keeps the damped step stable, D13).
 constexpr double kMaxRelaxationDamping = 0.5;
-/// Default analysis.dem.static_max_steps: iterations of the preconditioned solver (a level of the paper's
-/// examples takes 3-60), explicit steps of the others (the value of 475f249).
-constexpr long kDefaultIterations = 1000;
+/// Default analysis.dem.static_max_steps: Newton iterations per level of the preconditioned solver (the
+/// paper's examples take 3-60), explicit steps of the others (the value of 475f249).
+constexpr long kDefaultIterations = 10000;
 constexpr long kDefaultExplicitSteps = 2000000;
 /// Progress lines at most this often [s of wall time].
 constexpr double kProgressInterval = 5.0;
 /// K_f not positive definite (a mechanism, a part without support, round-off of a near-singular structure):
 /// shifts sigma diag(K_f) tried in turn (R2), then failure.
 constexpr double kFirstShift = 1e-12, kShiftGrowth = 100, kLastShift = 1e-2;
-/// Anderson least squares (R4): eigenvalues of the Gram matrix below this fraction of the largest are
-/// dropped (the differences of nearly converged iterates are nearly dependent).
-constexpr double kGramCutoff = 1e-12;
-/// (R5) the smallest load increment, as a fraction of what remains to the level's target.
-constexpr double kMinIncrement = 1e-3;
-/// (R5) corrector steps (at a fixed load) are shortened to this multiple of max_step_angle.
-constexpr double kCorrectorAngleFactor = 2;
-/// Anderson restart (R4): the history is cleared when a step raises the residual by more than this factor
-/// (the secant information of the history no longer describes the current state).
-constexpr double kRestartGrowth = 4;
+/// (R3) finite-difference directional derivative: the perturbation's largest particle rotation or bond strain
+/// (the truncation error is of this order relative, the round-off 1e-16 / this).
+constexpr double kDifferenceStrain = 1e-7;
+/// (R3) forcing term of the inexact Newton iteration (Eisenstat & Walker 1996, choice 2: gamma (|r_k| /
+/// |r_k-1|)^2, at most kForcingMax, and no tighter than half the tolerance asks).
+constexpr double kForcingGamma = 0.9, kForcingMax = 0.1;
+/// (R4) Armijo line search on |r|: sufficient decrease 1e-4 alpha, halvings.
+constexpr double kArmijo = 1e-4;
+constexpr int kMaxHalvings = 5;
+constexpr double kMeritGrowth = 1e8;
+/// (R4) a Newton step is shortened to this multiple of the increment's step angle.
+constexpr double kNewtonAngleFactor = 2;
+/// (R5) Newton iterations of an increment after which it is cut (restarted from its start, a quarter as long).
+constexpr int kMaxIncrementIterations = 25;
+/// (R5) the increment's step angle grows by this factor (up to the bound) after an increment that converged
+/// in at most kEasyIterations Newton iterations (total law).
+constexpr double kIncrementGrowth = 2;
+constexpr int kEasyIterations = 4;
+/// (R5) the smallest load increment, as a fraction of the level's load change: below it the level fails.
+constexpr double kMinIncrement = 1e-6;
 /// FIRE (Bitzek et al. 2006, the parameters of their paper): N_min, f_inc, f_dec, alpha_start, f_alpha;
 /// the largest step with mass scaling stays below the Gershgorin stability limit 2 sqrt(kMassScale) = 1.41.
 constexpr int kFireNmin = 5;
@@ -123,6 +133,7 @@ class CorotatedStiffness {
     const auto& B = disc_.bonds;
     const std::size_t np = P.n_particles();
     std::vector<Block> D(np, Block::Zero()), off(block_diagonal_ ? 0 : B.n_bonds());
+    long unheld = 0;
     for (std::size_t b = 0; b < B.n_bonds(); ++b) {
       Eigen::Matrix<double, 12, 12> K = corotated_bond_stiffness(B, q, b);
       if (tension) {
@@ -152,6 +163,7 @@ class CorotatedStiffness {
     for (std::size_t p = 0; p < np; ++p)
       for (int c = 0; c < 6; ++c)
         if (P.fixed[p][c] || D[p](c, c) == 0) {  // restrained, or a DOF no bond holds (a particle on no bond)
+          if (!P.fixed[p][c]) ++unheld;
           D[p].row(c).setZero();
           D[p].col(c).setZero();
           D[p](c, c) = 1;
@@ -174,6 +186,7 @@ class CorotatedStiffness {
       spdlog::warn("dem static: the linearised bond stiffness needed a shift of {:.1e} x its diagonal to factor "
                    "(a mechanism, an unsupported part or a near-singular structure?)", shift);
     shift_ = std::max(shift_, shift);
+    unheld_ = unheld;
     q_factor_ = q;
     ++factorizations_;
   }
@@ -196,6 +209,7 @@ class CorotatedStiffness {
 
   int factorizations() const { return factorizations_; }
   double shift() const { return shift_; }
+  long unheld_dofs() const { return unheld_; }
   long nonzeros() const { return block_diagonal_ ? 36L * static_cast<long>(inverse_.size()) : ldlt_.nonzeros(); }
   std::size_t bytes() const {
     return 8 * static_cast<std::size_t>(nonzeros()) + q_factor_.size() * sizeof(Eigen::Quaterniond);
@@ -219,6 +233,7 @@ class CorotatedStiffness {
   std::vector<Eigen::Quaterniond> q_factor_;
   int factorizations_ = 0;
   double shift_ = 0;
+  long unheld_ = 0;  ///< free DOFs no bond holds (particles on no bond), decoupled with a unit diagonal
 };
 
 // ---------------------------------------------------------------------------------------------------------
@@ -257,16 +272,7 @@ StaticRelaxation::StaticRelaxation(const model::Model& model, const Discretizati
     sys_.dt = 1.0;
     stiffness_ = std::make_unique<CorotatedStiffness>(disc, options_.block_diagonal);
     stiffness_->factor(sys_.q);
-    r_.setZero(6, np);
-    z_.setZero(6, np);
-    step_.setZero(6, np);
-    r_prev_.setZero(6, np);
-    ext_.setZero(6, np);
-    const int m = std::max(0, options_.anderson_depth);
-    dx_.assign(static_cast<std::size_t>(m), Mat6X::Zero(6, np));
-    dz_.assign(static_cast<std::size_t>(m), Mat6X::Zero(6, np));
-    dr_.assign(static_cast<std::size_t>(m), Mat6X::Zero(6, np));
-    gram_.setZero(m, m);
+    for (Mat6X* a : {&ref_, &ext_, &r_, &rt_, &w_, &zref_, &delta_}) a->setZero(6, np);
     return;
   }
   if (options_.mass_scaling) {
@@ -309,7 +315,6 @@ StaticLevel StaticRelaxation::relax(double load_factor) {
   sys_.L.setZero();
   lv.load_factor = load_factor;
   lv.seconds = seconds_since(t0);
-  total_steps_ += lv.steps;
   // What the relaxation removed of the external work (the strain energy stays; velocities are zeroed).
   dissipated_ = external_work_ - sys_.strain_energy();
   return lv;
@@ -322,11 +327,15 @@ nlohmann::json StaticRelaxation::summary() const {
                    {"static_memory_bytes", memory_bytes()}};
   if (stiffness_) {
     j["preconditioner"] = options_.block_diagonal ? "block_diagonal" : "factored_bond_stiffness";
+    j["geometric_stiffness"] = options_.geometric_stiffness == GeometricStiffness::none      ? "none"
+                               : options_.geometric_stiffness == GeometricStiffness::tension ? "tension"
+                                                                                              : "axial";
     j["factorizations"] = stiffness_->factorizations();
     j["stiffness_shift"] = stiffness_->shift();
+    j["unheld_dofs"] = stiffness_->unheld_dofs();
     j["factor_nonzeros"] = stiffness_->nonzeros();
-    j["anderson_depth"] = options_.anderson_depth;
-    j["max_step_angle_rad"] = options_.max_step_angle;
+    j["krylov_max"] = options_.krylov_max;
+    j["max_step_angle_rad"] = sys_.total_law ? options_.max_step_angle : options_.path_angle;
     j["refactor_angle_rad"] = options_.refactor_angle;
     if (!sys_.total_law) j["substep_angle_rad"] = options_.substep_angle;
   } else {
@@ -338,35 +347,92 @@ nlohmann::json StaticRelaxation::summary() const {
 std::size_t StaticRelaxation::memory_bytes() const {
   auto b = [](const auto& a) { return static_cast<std::size_t>(a.size()) * sizeof(double); };
   std::size_t n = b(tracking_.f_int) + b(tracking_.t_int) + b(tracking_.f_int_old) + b(tracking_.t_int_old) +
-                  b(tracking_.u_start) + b(tracking_.rot_acc) + b(r_) + b(z_) + b(step_) + b(r_prev_) + b(ext_) +
-                  b(gram_);
-  for (const auto& x : dx_) n += b(x);
-  for (const auto& x : dz_) n += b(x);
-  for (const auto& x : dr_) n += b(x);
+                  b(tracking_.u_start) + b(tracking_.rot_acc);
+  for (const Mat6X* a : {&ref_, &ext_, &r_, &rt_, &w_, &zref_, &delta_}) n += b(*a);
+  for (const auto& v : krylov_) n += b(v);
+  for (const Snapshot* sn : {&start_, &saved_})
+    n += b(sn->u) + b(sn->f_b) + b(sn->m_b) + b(sn->d_old) + sn->q.size() * sizeof(Eigen::Quaterniond);
   if (stiffness_) n += stiffness_->bytes();
   return n;
 }
 
 // ---------------------------------------------------------------------------------------------------------
-// Preconditioned solver (R1-R7).
+// Preconditioned solver: Newton-Krylov on the DEM's own residual, preconditioned by the factored bond
+// stiffness, with load increments and, for the incremental law, a defined path (R1-R7).
 
-double StaticRelaxation::residual_norms(double& load_norm2) {
-  // (R1) r = f_ext + f_int(x) over the free DOFs: the out-of-balance load of the kick (D4).
-  sys_.gather_bond_loads(r_);
-  r_ += ext_;
-  const auto& fixed = disc_.particles.fixed;
-  double res2 = 0, load2 = 0;
-  for (Eigen::Index p = 0; p < r_.cols(); ++p)
-    for (int c = 0; c < 6; ++c) {
-      if (fixed[static_cast<std::size_t>(p)][c]) {
-        r_(c, p) = 0;
-        continue;
+bool StaticRelaxation::incremental() const { return !sys_.total_law && !sys_.dq.empty(); }
+
+void StaticRelaxation::set_load(double lambda) {
+  ext_ = lambda * ref_;
+  load2_ = ext_.squaredNorm();  // ref_ is zero at the restrained DOFs
+}
+
+void StaticRelaxation::save(Snapshot& s, bool history) const {
+  s.u = sys_.u;
+  s.q = sys_.q;
+  if (history) {
+    s.f_b = sys_.bond_loads.f_b;
+    s.m_b = sys_.bond_loads.m_b;
+    s.d_old = sys_.bond_state.d_old;
+  }
+}
+
+void StaticRelaxation::restore(const Snapshot& s, bool history) {
+  sys_.u = s.u;
+  sys_.q = s.q;
+  if (history) {
+    sys_.bond_loads.f_b = s.f_b;
+    sys_.bond_loads.m_b = s.m_b;
+    sys_.bond_state.d_old = s.d_old;
+  }
+}
+
+void StaticRelaxation::displace(const Mat6X& s, double a) {
+  // (R6) x <- x (+) a s: u += a s_u, q <- exp(a s_theta) q (a global rotation vector, as the drift's spin).
+  sys_.u += a * s.topRows<3>();
+  for (std::size_t p = 0; p < sys_.q.size(); ++p)
+    sys_.q[p] = (quaternion_exp(a * s.col(static_cast<Eigen::Index>(p)).tail<3>()) * sys_.q[p]).normalized();
+}
+
+double StaticRelaxation::evaluate(Mat6X& r) {
+  if (incremental()) {
+    // (R6) the incremental law from its history at the increment's start, along the straight path (in u and
+    // in each particle's rotation vector) to the current state, in n_sub_ sub-steps: r is a function of the
+    // state (Newton and its finite differences see one map) and the path does not depend on the iterates.
+    save(target_, false);
+    restore(start_, true);
+    const std::size_t np = sys_.q.size();
+    sub_inc_.resize(np);
+    const double f = 1.0 / n_sub_;
+    for (std::size_t p = 0; p < np; ++p)
+      sub_inc_[p] = quaternion_exp(f * rotation_vector(target_.q[p] * start_.q[p].conjugate()));
+    for (int k = 1; k <= n_sub_; ++k) {
+      if (k < n_sub_) {
+        sys_.u = start_.u + (k * f) * (target_.u - start_.u);
+        for (std::size_t p = 0; p < np; ++p) {
+          sys_.q[p] = (sub_inc_[p] * sys_.q[p]).normalized();
+          sys_.dq[p] = sub_inc_[p];
+        }
+      } else {  // the last sub-step ends exactly on the state
+        sys_.u = target_.u;
+        for (std::size_t p = 0; p < np; ++p) {
+          sys_.dq[p] = (target_.q[p] * sys_.q[p].conjugate()).normalized();
+          sys_.q[p] = target_.q[p];
+        }
       }
-      res2 += r_(c, p) * r_(c, p);
-      load2 += ext_(c, p) * ext_(c, p);
+      sys_.evaluate_bonds();
     }
-  load_norm2 = load2;
-  return res2;
+  } else {
+    sys_.evaluate_bonds();
+  }
+  // (R1) r = f_ext + f_int(x) over the free DOFs: the out-of-balance load of the kick (D4).
+  sys_.gather_bond_loads(r);
+  r += ext_;
+  const auto& fixed = disc_.particles.fixed;
+  for (Eigen::Index p = 0; p < r.cols(); ++p)
+    for (int c = 0; c < 6; ++c)
+      if (fixed[static_cast<std::size_t>(p)][c]) r(c, p) = 0;
+  return r.squaredNorm();
 }
 
 double StaticRelaxation::step_angle(const Mat6X& s) const {
@@ -378,51 +444,104 @@ double StaticRelaxation::step_angle(const Mat6X& s) const {
     const int ia = B.ends(0, b), ib = B.ends(1, b);
     const Eigen::Vector3d d = bond_vector(B, disc_.particles.x0, sys_.u, b);
     const Eigen::Vector3d dd = s.col(ib).head<3>() - s.col(ia).head<3>();
-    const double len2 = d.squaredNorm();
-    a = std::max(a, std::sqrt(std::max(0.0, dd.squaredNorm() - d.dot(dd) * d.dot(dd) / len2) / len2));
+    const double len2 = d.squaredNorm(), along = d.dot(dd);
+    a = std::max(a, std::sqrt(std::max(0.0, dd.squaredNorm() - along * along / len2) / len2));
   }
   return a;
 }
 
-void StaticRelaxation::apply_step(const Mat6X& s, double angle) {
-  // (R6) x <- x (+) s: u += s_u, q <- exp(s_theta) q (global rotation vector, as the drift's spin). The
-  // incremental law integrates its history along the path: sub-steps of at most substep_angle, each evaluated.
-  const bool incremental = !sys_.total_law && !sys_.dq.empty();
-  const int n_sub = incremental ? std::max(1, static_cast<int>(std::ceil(angle / options_.substep_angle))) : 1;
-  const double f = 1.0 / n_sub;
-  std::vector<Eigen::Quaterniond> inc(sys_.q.size());
-  for (std::size_t p = 0; p < inc.size(); ++p)
-    inc[p] = quaternion_exp(f * s.col(static_cast<Eigen::Index>(p)).tail<3>());
-  for (int k = 0; k < n_sub; ++k) {
-    if (k > 0) sys_.evaluate_bonds();
-    sys_.u += f * s.topRows<3>();
-    for (std::size_t p = 0; p < inc.size(); ++p) {
-      sys_.q[p] = (inc[p] * sys_.q[p]).normalized();
-      if (incremental) sys_.dq[p] = inc[p];
+double StaticRelaxation::strain_scale(const Mat6X& s) const {
+  double a = 0;
+  for (Eigen::Index p = 0; p < s.cols(); ++p) a = std::max(a, s.col(p).tail<3>().norm());
+  const auto& B = disc_.bonds;
+  for (Eigen::Index b = 0; b < B.ends.cols(); ++b)
+    a = std::max(a, (s.col(B.ends(1, b)).head<3>() - s.col(B.ends(0, b)).head<3>()).norm() / B.L0(b));
+  return a > 0 ? a : 1.0;
+}
+
+int StaticRelaxation::krylov_solve(double tolerance) {
+  // (R3) GMRES for J delta = r, J = -dr/dx, preconditioned on the right by P (P^-1 ~ J^-1): J is applied by
+  // forward differences of the residual, J z ~ (r(x) - r(x (+) eps z)) / eps; Arnoldi with modified
+  // Gram-Schmidt, Givens rotations; delta = P^-1 V y.
+  const int m = options_.krylov_max;
+  const auto np = r_.cols();
+  delta_.setZero();
+  const double beta = r_.norm();
+  if (!(beta > 0)) return 0;
+  if (krylov_.empty()) krylov_.emplace_back(Mat6X::Zero(6, np));
+  krylov_[0] = r_ / beta;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m + 1, m);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(m + 1), cs = Eigen::VectorXd::Zero(m), sn = Eigen::VectorXd::Zero(m);
+  g(0) = beta;
+  save(saved_, false);
+  int k = 0;
+  for (int j = 0; j < m; ++j) {
+    w_ = krylov_[static_cast<std::size_t>(j)];
+    stiffness_->solve(w_);
+    const double eps = kDifferenceStrain / strain_scale(w_);
+    displace(w_, eps);
+    evaluate(rt_);
+    restore(saved_, false);
+    w_ = (r_ - rt_) / eps;
+    for (int i = 0; i <= j; ++i) {
+      const Mat6X& v = krylov_[static_cast<std::size_t>(i)];
+      H(i, j) = (w_.array() * v.array()).sum();
+      w_ -= H(i, j) * v;
     }
+    const double h_next = w_.norm();
+    H(j + 1, j) = h_next;
+    for (int i = 0; i < j; ++i) {
+      const double t = cs(i) * H(i, j) + sn(i) * H(i + 1, j);
+      H(i + 1, j) = -sn(i) * H(i, j) + cs(i) * H(i + 1, j);
+      H(i, j) = t;
+    }
+    const double d = std::hypot(H(j, j), H(j + 1, j));
+    if (!(d > 0)) break;  // J z_j = 0 (a DOF nothing holds): no direction beyond the first j
+    k = j + 1;
+    cs(j) = H(j, j) / d;
+    sn(j) = H(j + 1, j) / d;
+    H(j, j) = d;
+    H(j + 1, j) = 0;
+    g(j + 1) = -sn(j) * g(j);
+    g(j) = cs(j) * g(j);
+    if (std::abs(g(j + 1)) <= tolerance || !(h_next > 0)) break;
+    if (krylov_.size() < static_cast<std::size_t>(j) + 2) krylov_.emplace_back(Mat6X::Zero(6, np));
+    krylov_[static_cast<std::size_t>(j) + 1] = w_ / h_next;
   }
+  if (k == 0) return 1;
+  const Eigen::VectorXd y = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
+  for (int i = 0; i < k; ++i) delta_ += y(i) * krylov_[static_cast<std::size_t>(i)];
+  stiffness_->solve(delta_);
+  return k;
+}
+
+double StaticRelaxation::preconditioned_norm2(const Mat6X& r) {
+  w_ = r;
+  stiffness_->solve(w_);
+  return (w_.array() * r.array()).sum();
 }
 
 void StaticRelaxation::factor_stiffness() {
   // (R2) with the tensions of the last evaluation: N = -f_B . n (the spring force on B is -N n + shear).
   const auto& B = disc_.bonds;
   const auto nb = static_cast<Eigen::Index>(B.n_bonds());
+  if (options_.geometric_stiffness == GeometricStiffness::none) {
+    stiffness_->factor(sys_.q);
+    return;
+  }
   Eigen::VectorXd tension(nb);
   const Eigen::Matrix3Xd& d = sys_.bond_state.d_old;
   for (Eigen::Index b = 0; b < nb; ++b) {
     const double t = -sys_.bond_loads.f_b.col(b).dot(d.col(b)) / d.col(b).norm();
     tension(b) = options_.geometric_stiffness == GeometricStiffness::tension ? std::max(0.0, t) : t;
   }
-  if (options_.geometric_stiffness == GeometricStiffness::none)
-    stiffness_->factor(sys_.q);
-  else
-    stiffness_->factor(sys_.q, &d, &tension);
+  stiffness_->factor(sys_.q, &d, &tension);
 }
 
 StaticLevel StaticRelaxation::relax_preconditioned(double target) {
   StaticLevel lv;
   const auto np = static_cast<Eigen::Index>(disc_.particles.n_particles());
-  if (ref_.cols() != np) {  // the reference loads (factor 1) per particle, restrained components zero
+  if (!ref_built_) {  // the reference loads (factor 1) per particle, restrained components zero
     sys_.set_static_loads(1.0);
     ref_.setZero(6, np);
     for (Eigen::Index p = 0; p < np; ++p) {
@@ -431,143 +550,148 @@ StaticLevel StaticRelaxation::relax_preconditioned(double target) {
       for (int c = 0; c < 6; ++c)
         if (disc_.particles.fixed[static_cast<std::size_t>(p)][c]) ref_(c, p) = 0;
     }
+    ref_built_ = true;
   }
-  // The level starts at the load of the current state (the previous level's) and raises it to the target in
-  // increments whose linear step stays within max_step_angle (R5).
-  double lambda = factor_;
-  sys_.set_static_loads(lambda);
-  ext_ = lambda * ref_;
+  const double level_start = factor_;
+  double lambda = factor_, increment_start = factor_;
+  set_load(lambda);
   // The previous level's last evaluation consumed its rotation increments: none are pending.
   std::fill(sys_.dq.begin(), sys_.dq.end(), Eigen::Quaterniond::Identity());
-  sys_.evaluate_bonds();
-  double load2 = 0;
-  double res2 = residual_norms(load2);
-  auto relative = [&](double r2) { return load2 > 0 ? std::sqrt(r2 / load2) : std::sqrt(r2); };
-  lv.residual = relative(res2);
+  save(start_, true);
+  n_sub_ = 1;
+  double res = relative(evaluate(r_));
+  ++lv.evaluations;
   const int f0 = stiffness_->factorizations();
-  bool zref_valid = false;
-  auto refactor = [&] {
-    factor_stiffness();
-    zref_valid = false;
-    // The secant pairs (dx, dr) do not depend on P: their preconditioned dz = P^-1 dr and the Gram matrix
-    // are recomputed for the new P (R4).
-    for (int i = 0; i < n_hist_; ++i) {
-      dz_[static_cast<std::size_t>(i)] = dr_[static_cast<std::size_t>(i)];
-      stiffness_->solve(dz_[static_cast<std::size_t>(i)]);
+  const double theta_max = incremental() ? options_.path_angle : options_.max_step_angle;
+  double theta = theta_max;  // the increments' step angle (R5), adapted
+  int increment_iterations = 0;
+  double work_at_start = external_work_;
+  double eta = kForcingMax;
+  bool slow_krylov = false;
+  auto refactor_if_rotated = [&] {
+    if (stiffness_->rotation_since_factor(sys_.q) > options_.refactor_angle) {
+      factor_stiffness();
+      zref_angle_ = -1;
     }
-    for (int i = 0; i < n_hist_; ++i)
-      for (int j = 0; j <= i; ++j)
-        gram_(i, j) = gram_(j, i) =
-            (dz_[static_cast<std::size_t>(i)].array() * dr_[static_cast<std::size_t>(j)].array()).sum();
   };
-  if (stiffness_->rotation_since_factor(sys_.q) > options_.refactor_angle) refactor();
-  z_ = r_;
-  stiffness_->solve(z_);
-  anderson_clear();
-  const int m = static_cast<int>(dx_.size());
+  refactor_if_rotated();
   Progress progress;
   while (true) {
-    if (!std::isfinite(lv.residual)) {
+    if (!std::isfinite(res)) {
       lv.bad_particle = sys_.first_non_finite();
       break;
     }
     const bool at_target = lambda == target;
-    if (lv.residual < (at_target ? options_.tolerance : std::max(options_.tolerance, options_.increment_tolerance))) {
+    const double tol_here =
+        at_target || incremental() ? options_.tolerance : std::max(options_.tolerance, options_.increment_tolerance);
+    if (res < tol_here) {
       if (at_target) {
         lv.converged = true;
         break;
       }
-      // (R5) load increment: the largest s <= 1 with angle(z + s (target - lambda) P^-1 f_ref) <= max_step_angle
-      // (the angle is a maximum of norms of linear functions, so angle(z) + s angle(...) bounds it).
-      if (!zref_valid) {
+      // (R5) the next load increment: its linear step P^-1 (d lambda f_ref) within the step angle theta.
+      if (increment_iterations <= kEasyIterations) theta = std::min(theta_max, theta * kIncrementGrowth);
+      refactor_if_rotated();
+      if (zref_angle_ < 0) {
         zref_ = ref_;
         stiffness_->solve(zref_);
         zref_angle_ = step_angle(zref_);
-        zref_valid = true;
       }
       const double d = target - lambda;
-      const double room = options_.max_step_angle - step_angle(z_);
       const double need = std::abs(d) * zref_angle_;
-      double inc = need <= room ? d : d * std::max(room, 0.0) / need;
-      if (std::abs(inc) < kMinIncrement * std::abs(d)) inc = kMinIncrement * d;
-      lambda = std::abs(inc) >= std::abs(d) ? target : lambda + inc;
-      const double dl = lambda == target ? d : inc;
-      ext_ += dl * ref_;
-      r_ += dl * ref_;
-      z_ += dl * zref_;
+      increment_start = lambda;
+      lambda = need <= theta ? target : lambda + d * theta / need;
+      save(start_, true);
+      work_at_start = external_work_;
+      n_sub_ = incremental()
+                   ? std::max(1, static_cast<int>(std::ceil(std::min(need, theta) / options_.substep_angle)))
+                   : 1;
+      set_load(lambda);
       ++lv.load_increments;
-      res2 = 0;
-      load2 = 0;
-      for (Eigen::Index p = 0; p < np; ++p)
-        for (int c = 0; c < 6; ++c)
-          if (!disc_.particles.fixed[static_cast<std::size_t>(p)][c]) {
-            res2 += r_(c, p) * r_(c, p);
-            load2 += ext_(c, p) * ext_(c, p);
-          }
-      lv.residual = relative(res2);
+      increment_iterations = 0;
+      eta = kForcingMax;
+      res = relative(evaluate(r_));
+      ++lv.evaluations;
+      spdlog::debug("dem static: load increment to factor {} (target {})", lambda, target);
       continue;
     }
     if (lv.steps >= options_.max_steps) break;
-    // (R4) Anderson: the step z - (dX + dZ) gamma with gamma minimising |z - dZ gamma|_P over the history,
-    // <a, b>_P = a^T P b: <dz_i, z>_P = dz_i . r (P z = r), the Gram matrix from dz_i . dr_j.
-    step_ = z_;
-    if (n_hist_ > 0) {
-      Eigen::VectorXd rhs(n_hist_);
-      for (int i = 0; i < n_hist_; ++i) rhs(i) = (dz_[static_cast<std::size_t>(i)].array() * r_.array()).sum();
-      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(gram_.topLeftCorner(n_hist_, n_hist_));
-      const Eigen::VectorXd& ev = es.eigenvalues();
-      const double cut = kGramCutoff * ev.maxCoeff();
-      Eigen::VectorXd c = es.eigenvectors().transpose() * rhs;
-      for (int i = 0; i < n_hist_; ++i) c(i) = ev(i) > cut ? c(i) / ev(i) : 0.0;
-      const Eigen::VectorXd gamma = es.eigenvectors() * c;
-      for (int i = 0; i < n_hist_; ++i)
-        step_ -= gamma(i) * (dx_[static_cast<std::size_t>(i)] + dz_[static_cast<std::size_t>(i)]);
-    }
-    // (R5) a corrector step longer than kCorrectorAngleFactor x max_step_angle is shortened.
-    double angle = step_angle(step_);
-    const double bound = kCorrectorAngleFactor * options_.max_step_angle;
-    if (angle > bound) {
-      step_ *= bound / angle;
-      angle = bound;
-    }
-    apply_step(step_, angle);
-    // Work of the dead loads along the step (exact for the forces, the rotation-vector sum for the moments).
-    external_work_ += (ext_.array() * step_.array()).sum();
-    ++lv.steps;
-    r_prev_ = r_;
-    sys_.evaluate_bonds();
-    const double previous = lv.residual;
-    lv.residual = relative(residual_norms(load2));
-    spdlog::debug("dem static: factor {} (target {}) iteration {} residual {:.6e} step angle {:.3e} history {}",
-                  lambda, target, lv.steps, lv.residual, angle, n_hist_);
-    progress.maybe_log("preconditioned", lambda, lv.steps, lv.residual, options_.tolerance);
-    // (R7) refactorisation after a rotation bound: K_f in the current bond frames; the history's secant
-    // pairs belong to the old P and are dropped.
-    if (stiffness_->rotation_since_factor(sys_.q) > options_.refactor_angle) {
-      refactor();
-      z_ = r_prev_;  // the new pair's dz = P^-1 (r - r_prev) with the new P
-      stiffness_->solve(z_);
-    }
-    Mat6X z_new = r_;
-    stiffness_->solve(z_new);
-    if (m > 0 && !(lv.residual > kRestartGrowth * previous)) {
-      // Push (dx, dz) = (step, z_new - z) into slot head_; Gram row/column: <dz_new, dz_j>_P = dr_new . dz_j.
-      const auto h = static_cast<std::size_t>(head_);
-      dx_[h] = step_;
-      dz_[h] = z_new - z_;
-      dr_[h] = r_ - r_prev_;
-      n_hist_ = std::min(m, n_hist_ + 1);
-      for (int j = 0; j < n_hist_; ++j) {
-        const double g = (dr_[h].array() * dz_[static_cast<std::size_t>(j)].array()).sum();
-        gram_(head_, j) = g;
-        gram_(j, head_) = g;
-      }
-      head_ = (head_ + 1) % m;
+    // (R3) the Newton step; P refactored at the current state when the last Krylov solve was slow.
+    if (slow_krylov) {
+      factor_stiffness();
+      zref_angle_ = -1;
     } else {
-      anderson_clear();
+      refactor_if_rotated();
     }
-    z_ = std::move(z_new);
+    const double r_norm = res * (load2_ > 0 ? std::sqrt(load2_) : 1.0);
+    int kit = 0;
+    if (options_.krylov_max > 0) {
+      kit = krylov_solve(std::max(eta * r_norm, 0.5 * options_.tolerance * std::sqrt(load2_)));
+    } else {
+      delta_ = r_;
+      stiffness_->solve(delta_);
+    }
+    lv.krylov_iterations += kit;
+    lv.evaluations += kit;
+    slow_krylov = kit > options_.refactor_iterations;
+    const double angle = step_angle(delta_);
+    const double bound = kNewtonAngleFactor * theta;
+    if (angle > bound) delta_ *= bound / angle;
+    // (R4) Armijo backtracking on the merit r . P^-1 r: the residual in the energy norm, in which the large
+    // but stiff (axial) out-of-balance forces a rotating linear step leaves cost little, as they should.
+    const double merit = preconditioned_norm2(r_);
+    save(saved_, false);
+    double alpha = 1, res_t = res;
+    bool accepted = false;
+    for (int h = 0; h <= kMaxHalvings; ++h, alpha *= 0.5) {
+      if (h > 0) restore(saved_, false);
+      displace(delta_, alpha);
+      res_t = relative(evaluate(rt_));
+      ++lv.evaluations;
+      if (std::isfinite(res_t) && preconditioned_norm2(rt_) <= (h == 0 ? kMeritGrowth : 1 - 2 * kArmijo * alpha) * merit) {
+        accepted = true;
+        break;
+      }
+    }
+    ++lv.steps;
+    ++increment_iterations;
+    spdlog::debug("dem static: factor {} (target {}) Newton {} residual {:.6e} -> {:.6e} Krylov {} alpha {} angle "
+                  "{:.3e}",
+                  lambda, target, lv.steps, res, res_t, kit, alpha, std::min(angle, bound));
+    if (accepted) {
+      // Work of the dead loads along the step (exact for the forces, the rotation-vector sum for the moments).
+      external_work_ += alpha * (ext_.array() * delta_.array()).sum();
+      std::swap(r_, rt_);
+      const double eta_prev = eta;
+      eta = kForcingGamma * (res_t / res) * (res_t / res);
+      if (kForcingGamma * eta_prev * eta_prev > 0.1) eta = std::max(eta, kForcingGamma * eta_prev * eta_prev);
+      eta = std::min(eta, kForcingMax);
+      res = res_t;
+      progress.maybe_log("preconditioned", lambda, lv.steps, res, options_.tolerance);
+    }
+    if (!accepted || increment_iterations > kMaxIncrementIterations) {
+      // (R5) cut: back to the increment's start, a quarter of the increment.
+      const double dl = (lambda - increment_start) / 4;
+      if (std::abs(dl) < kMinIncrement * std::abs(target - level_start)) {
+        lv.failed_at = lambda;
+        break;
+      }
+      restore(start_, true);
+      external_work_ = work_at_start;
+      lambda = increment_start + dl;
+      theta /= 4;
+      set_load(lambda);
+      ++lv.load_cuts;
+      increment_iterations = 0;
+      eta = kForcingMax;
+      res = relative(evaluate(r_));
+      ++lv.evaluations;
+      factor_stiffness();
+      zref_angle_ = -1;
+      slow_krylov = false;
+    }
   }
+  lv.residual = res;
   if (lv.converged) factor_ = target;
   sys_.set_static_loads(lambda);
   lv.factorizations = stiffness_->factorizations() - f0;

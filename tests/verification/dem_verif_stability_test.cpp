@@ -182,16 +182,20 @@ TEST(DemVerifFailure, StaticLevelThatCannotConvergeThrowsNamingTheLevel) {
   model::Model m = make_cantilever(c, "static_no_convergence");
   add_load(m, 1, {0, 1e3, 0}, {0, 0, 0});
   set_static(m, {0.5, 1.0}, 1e-8);
-  m.analysis.dem.static_max_steps = 5;
+  // One Newton iteration of the preconditioned solver cannot reach 1e-8 on this geometrically nonlinear
+  // level (it takes 3); with the explicit relaxation of 475f249, 5 steps could not either.
+  m.analysis.dem.static_max_steps = 1;
   std::string what;
   try {
     run_dem(m, scratch_dir("static_fail"));
-    ADD_FAILURE() << "static_max_steps = 5 converged";
+    ADD_FAILURE() << "static_max_steps = 1 converged";
   } catch (const NumericalError& e) {
     what = e.what();
   }
   std::printf("[failure] static message: %s\n", what.c_str());
   EXPECT_TRUE(std::regex_search(what, std::regex("level|load factor", std::regex::icase))) << what;
+  EXPECT_TRUE(std::regex_search(what, std::regex("residual [0-9]"))) << what;
+  EXPECT_TRUE(std::regex_search(what, std::regex("within 1 iterations"))) << what;
 }
 
 // ---- 7/8 through the program: exit status 3 ----------------------------------------------------------------

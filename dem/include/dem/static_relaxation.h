@@ -1,25 +1,31 @@
 #pragma once
-/// Static analysis of the DEM (THEORY 1.7, R1-R8): the equilibrium of the DEM's own bond law under the dead
-/// loads of each load level, reached from the previous level's equilibrium.
+/// Static analysis of the DEM (doc/theory.md 1.7, R1-R8): the equilibrium of the DEM's own bond law under
+/// the dead loads of each load level, reached from the previous level's equilibrium, to the residual measure
+/// (R1) and static_tolerance of the explicit relaxation.
 ///
-/// Default solver ("preconditioned"): a relaxation whose "mass" is the DEM's linearised bond stiffness K_f,
-/// assembled in the bond frames carried by the particles' rotations (R2) and factored (dem/block_ldlt.h), so
-/// that the pseudo-frequencies of every mode are near 1 whatever the stiffness contrast or the refinement.
-/// Each iteration evaluates the bond law, forms the out-of-balance load r (R1, the convergence measure of the
-/// explicit relaxation), solves P z = r and steps by the Anderson-accelerated (R4) and length-limited (R5)
-/// combination of z and the previous steps; K_f is refactored after a rotation bound (R7). The bond law is
-/// evaluated along the path of the iterates, so the incremental law (D7) keeps its history: its steps are
-/// cut into sub-steps of bounded rotation (R6).
+/// Default solver ("preconditioned"): an inexact Newton iteration on the residual of the bond law (R3), its
+/// linear systems solved by GMRES with finite-difference directional derivatives of that residual and
+/// preconditioned by the DEM's linearised bond stiffness K_f in the bond frames carried by the particles'
+/// rotations, with the string stiffness of the bond tensions (R2), factored by the block Cholesky of
+/// dem/block_ldlt.h. With P^-1 K near the identity whatever the stiffness contrast or the refinement, the
+/// iterations hardly depend on either (bench/dem_static.cpp). Load increments bound the rotation of a step
+/// (R5); K_f is refactored after a rotation or when GMRES slows (R7). The incremental law (D7) is path
+/// dependent: it is evaluated from its history at the start of the increment along the straight path to the
+/// iterate (R6), with increments of at most 0.01 rad, so that its equilibrium is that of slow loading
+/// whatever the iterates, and Newton sees one function.
 ///
-/// The explicit relaxations (diagonal scaled masses, explicit leapfrog steps of System) are kept for
-/// comparison (bench/dem_static.cpp) and as a factorisation-free alternative: "secant_damping" (the method of
-/// 475f249: damping c = 2 omega from the secant Rayleigh quotient), "kinetic_damping" (undamped, velocities
-/// zeroed at every kinetic-energy peak), "fire" (Bitzek et al. 2006) and "adaptive_damping" (Underwood 1983:
-/// c from the Rayleigh quotient with the local diagonal stiffness of the last step).
+/// The explicit relaxations (diagonal scaled masses, leapfrog steps of System, R8) are kept for comparison
+/// and as a factorisation-free alternative: "secant_damping" (the method of 475f249: c = 2 omega from the
+/// secant Rayleigh quotient), "kinetic_damping" (undamped, velocities zeroed at every kinetic-energy peak),
+/// "fire" (Bitzek et al. 2006) and "adaptive_damping" (Underwood 1983: c from the Rayleigh quotient with the
+/// local diagonal stiffness of the last step).
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -56,11 +62,17 @@ struct StaticLevel {
   double load_factor = 0;
   double residual = 1;       ///< (R1) at the last evaluation
   bool converged = false;
-  long steps = 0;            ///< iterations (preconditioned) or explicit time steps
+  long steps = 0;            ///< Newton iterations (preconditioned) or explicit time steps
+  long krylov_iterations = 0;  ///< preconditioned: Krylov iterations (R3) of the level
+  long evaluations = 0;      ///< preconditioned: residual evaluations (each a bond pass, or n_sub with R6)
   int factorizations = 0;    ///< preconditioned: factorisations of K_f during the level
   int load_increments = 0;   ///< preconditioned: load increments of the level (R5)
+  int load_cuts = 0;         ///< preconditioned: increments cut because Newton failed (R5)
   double seconds = 0;        ///< wall time of the level [s]
   int bad_particle = -1;     ///< a particle with a non-finite state (the level diverged), else -1
+  /// Preconditioned, not converged before max_steps: the load factor at which the load increments were cut
+  /// below kMinIncrement of the level (Newton failed there), else NaN.
+  double failed_at = std::numeric_limits<double>::quiet_NaN();
 };
 
 class StaticRelaxation {
@@ -70,26 +82,33 @@ class StaticRelaxation {
   struct Options {
     StaticSolver solver = StaticSolver::preconditioned;
     double tolerance = 1e-6;       ///< on (R1)
-    long max_steps = 1000;         ///< per level: iterations (preconditioned) or time steps (explicit)
+    /// Per level: Newton iterations (preconditioned) or time steps (explicit).
+    long max_steps = 10000;
     bool mass_scaling = true;      ///< explicit solvers: masses from the stiffness, dt = 1
     double dt_safety = 0.8;        ///< explicit solvers without mass scaling: dt = dt_safety x stable step
-    /// Preconditioned: depth of the Anderson acceleration (R4); 0: the plain modified Newton iteration (R3).
-    int anderson_depth = 8;
-    /// Preconditioned: only the 6x6 particle blocks of K_f (a block-Jacobi "mass scaling"), not the whole
-    /// factored K_f: for the comparison of bench/dem_static.cpp.
+    /// Preconditioned: most Krylov (GMRES) iterations per Newton iteration (R3); 0: no Krylov solve, the
+    /// modified Newton step P^-1 r (for the comparison of bench/dem_static.cpp).
+    int krylov_max = 30;
+    /// Preconditioned: only the 6x6 particle blocks of K_f as P, not the whole factored K_f (a block-Jacobi
+    /// "mass scaling"; for the comparison).
     bool block_diagonal = false;
-    /// Preconditioned: largest rotation of a particle or bond axis by the linear step of a load increment
-    /// [rad] (R5).
-    double max_step_angle = 0.25;
-    /// Preconditioned: residual (R1) to reach before the next load increment of a level [-] (R5).
-    double increment_tolerance = 1e-3;
-    /// Preconditioned: the geometric stiffness in P (R2): none, the string term of the tensions only (P stays
-    /// positive definite), or of all axial forces.
+    /// Preconditioned: the geometric stiffness in P (R2).
     GeometricStiffness geometric_stiffness = GeometricStiffness::tension;
-    /// Preconditioned: largest particle rotation since the factorisation [rad] (R7).
-    double refactor_angle = 0.1;
-    /// Preconditioned, incremental law: largest rotation of a bond-law sub-step [rad] (R6).
-    double substep_angle = 0.02;
+    /// Preconditioned: largest rotation of a particle or bond axis by the linear step of a load increment
+    /// [rad] (R5), total law (robustness only: the law is path independent), and incremental law (the
+    /// accuracy of its path: data/models/rollup.json closes to 1e-7 L at 0.01 rad, 4e-5 L at 0.05 rad).
+    double max_step_angle = 0.5;
+    double path_angle = 0.01;
+    /// Preconditioned: residual (R1) to reach before the next load increment of a level (total law; the
+    /// incremental law converges every increment to `tolerance`) [-] (R5).
+    double increment_tolerance = 1e-3;
+    /// Preconditioned: P is refactored at the current state after this particle rotation since its last
+    /// factorisation [rad], or after a Newton iteration that needed more than refactor_iterations Krylov
+    /// iterations (R7).
+    double refactor_angle = 0.2;
+    int refactor_iterations = 8;
+    /// Preconditioned, incremental law: largest rotation of a sub-step of the path of an increment [rad] (R6).
+    double substep_angle = 0.01;
 
     /// Options of model.analysis.dem (solver, tolerance, max_steps with its per-solver default, mass scaling,
     /// dt_safety).
@@ -111,45 +130,59 @@ class StaticRelaxation {
   /// Pseudo time step of the explicit solvers [s] (1 with mass scaling), 1 for the preconditioned one.
   double dt() const;
   /// Work of the external loads over all levels [J] and what the relaxation removed of it [J]
-  /// (external work - strain energy for the preconditioned solver; the dashpots' work for the explicit ones).
+  /// (external work - strain energy: the velocities are zero at every equilibrium).
   double external_work() const { return external_work_; }
   double dissipated() const { return dissipated_; }
   /// The solver's settings and counts for summary.json (static_solver, factorisations, shift, memory).
   nlohmann::json summary() const;
-  /// Bytes held by the solver (factor, Anderson history, tracking arrays).
+  /// Bytes held by the solver (factor, Krylov basis, snapshots, tracking arrays).
   std::size_t memory_bytes() const;
 
  private:
+  using Mat6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
   const model::Model& model_;
   const Discretization& disc_;
   System& sys_;
   Options options_;
   double external_work_ = 0, dissipated_ = 0;
-  long total_steps_ = 0;
-  double last_residual_ = 1;
 
   // Explicit solvers.
   StaticTracking tracking_;
   double damping_ = 0;  ///< secant / adaptive: the damping c carried from level to level [1/s]
   StaticLevel relax_explicit(double load_factor);
 
-  // Preconditioned solver.
+  // Preconditioned solver (Newton-Krylov).
   std::unique_ptr<CorotatedStiffness> stiffness_;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> r_, z_, step_;  ///< residual (R1), P^-1 r, last step
-  Eigen::Matrix<double, 6, Eigen::Dynamic> r_prev_;        ///< residual before the last step
-  Eigen::Matrix<double, 6, Eigen::Dynamic> ext_;           ///< external loads at the current load factor
-  Eigen::Matrix<double, 6, Eigen::Dynamic> ref_, zref_;    ///< reference loads (factor 1), P^-1 ref
-  double zref_angle_ = 0;                                  ///< step_angle(zref_)
-  double factor_ = 0;                                      ///< load factor of the current equilibrium
-  std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> dx_, dz_, dr_;  ///< Anderson history (R4)
-  Eigen::MatrixXd gram_;                                   ///< <dz_i, dz_j>_P
-  int n_hist_ = 0, head_ = 0;
+  Mat6X ref_, ext_;        ///< reference loads (factor 1), loads at the current factor, per particle
+  Mat6X r_, rt_, w_;       ///< residual (R1) at the current state, at a trial state, work
+  Mat6X zref_, delta_;     ///< P^-1 ref, Newton step
+  double zref_angle_ = -1; ///< step_angle(zref_); < 0: zref_ is stale
+  double factor_ = 0;      ///< load factor of the current equilibrium
+  double load2_ = 0;       ///< |ext_|^2 over the free DOFs
+  std::vector<Mat6X> krylov_;  ///< Arnoldi basis (R3), grown on demand up to krylov_max + 1
+  /// The state where the current load increment started: configuration and the incremental law's history
+  /// (R6); the configuration saved around trial and finite-difference evaluations.
+  struct Snapshot {
+    Eigen::Matrix3Xd u, f_b, m_b, d_old;
+    std::vector<Eigen::Quaterniond> q;
+  };
+  Snapshot start_, saved_, target_;
+  bool ref_built_ = false;
+  int n_sub_ = 1;  ///< sub-steps of the incremental law's path in this increment (R6)
+  std::vector<Eigen::Quaterniond> sub_inc_;
+  bool incremental() const;
   StaticLevel relax_preconditioned(double load_factor);
-  void factor_stiffness();  ///< (R2) at the current rotations and bond loads
-  double residual_norms(double& load_norm);  ///< fills r_ from the evaluated bonds; returns |r|^2
-  void anderson_clear() { n_hist_ = 0; head_ = 0; }
-  double step_angle(const Eigen::Matrix<double, 6, Eigen::Dynamic>& s) const;
-  void apply_step(const Eigen::Matrix<double, 6, Eigen::Dynamic>& s, double angle);
+  void factor_stiffness();                    ///< (R2) at the current rotations and bond loads
+  double evaluate(Mat6X& r);                  ///< bonds, then (R1) into r; returns |r|^2 (free DOFs)
+  double relative(double r2) const { return load2_ > 0 ? std::sqrt(r2 / load2_) : std::sqrt(r2); }
+  void displace(const Mat6X& s, double a);    ///< x <- x (+) a s (R6)
+  void save(Snapshot& s, bool history) const;
+  void restore(const Snapshot& s, bool history);
+  int krylov_solve(double tolerance);         ///< (R3) delta_ with |r - J delta| <= tolerance; iterations
+  double preconditioned_norm2(const Mat6X& r);  ///< r . P^-1 r (R4)
+  double step_angle(const Mat6X& s) const;    ///< (R5)
+  double strain_scale(const Mat6X& s) const;  ///< largest particle rotation or bond strain of s
+  void set_load(double lambda);
 };
 
 }  // namespace memdem::dem
