@@ -1,7 +1,8 @@
 /// dem_static: the static-relaxation benchmark of issue 13 (item 2.2). Loads a model file (with `--set`
 /// overrides, as `memdem`), relaxes every load level with one static solver and its knobs, R times, and writes
 /// the iterations, residuals and factorisations of every level (deterministic: the same each repeat) with the
-/// median and all samples of the wall time as one JSON object. bench/static_relaxation.py runs the matrix
+/// median and all samples of the wall time and of the process CPU time (less disturbed on a shared machine)
+/// as one JSON object. bench/static_relaxation.py runs the matrix
 /// of cases and solvers, times `memdem fem` on the same models and writes bench/results/static_relaxation.*.
 ///
 ///   dem_static --model data/models/k6_dome_static.json --solver preconditioned --repeats 5 --threads 1
@@ -10,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -92,11 +94,12 @@ int main(int argc, char** argv) {
     const bool total = model.discretization.bond_law == memdem::model::BondLaw::total;
 
     json levels, first_levels;
-    std::vector<double> wall;
+    std::vector<double> wall, cpu;
     json settings;
     long particles = 0;
     for (int r = 0; r < repeats; ++r) {
       const auto t0 = Clock::now();
+      const std::clock_t c0 = std::clock();
       const dem::Discretization disc = dem::discretize(model);
       dem::System sys(model, disc);
       sys.threads = threads;
@@ -119,6 +122,7 @@ int main(int argc, char** argv) {
         if (!lv.converged) break;
       }
       wall.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+      cpu.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
       settings = relax.summary();
       particles = static_cast<long>(disc.particles.n_particles());
       if (r == 0) first_levels = levels;
@@ -136,7 +140,8 @@ int main(int argc, char** argv) {
     const json res{{"model", file},       {"sets", sets},           {"solver", solver},
                    {"particles", particles}, {"threads", threads},    {"settings", settings},
                    {"levels", levels},    {"steps", steps},         {"converged", converged},
-                   {"wall_s_median", median(wall)}, {"wall_s", wall}};
+                   {"wall_s_median", median(wall)}, {"wall_s", wall},
+                   {"cpu_s_median", median(cpu)},   {"cpu_s", cpu}};
     std::cout << res.dump() << std::endl;
     if (!out.empty()) {
       std::FILE* f = std::fopen(out.c_str(), "w");

@@ -91,6 +91,23 @@ struct Progress {
     last_step = step;
     last_residual = residual;
   }
+  /// Path following: the fraction of the level's load change done, the residual and its rate, and the time
+  /// left at the rate of that fraction.
+  void maybe_log_path(double start, double lambda, double target, long step, double residual, double tolerance) {
+    if (seconds_since(last) < kProgressInterval) return;
+    const double done = target != start ? (lambda - start) / (target - start) : 1.0;
+    const double el = seconds_since(t0);
+    const double rate = step > last_step && residual > 0 && last_residual > 0
+                            ? std::log10(last_residual / residual) / static_cast<double>(step - last_step)
+                            : 0.0;
+    spdlog::info("dem static (preconditioned): load factor {:.6g} of {} ({:.1f} % of the level) after {} Newton "
+                 "iterations, residual {:.3e} (tolerance {:.1e}, {:+.2f} decades per iteration); ETA {:.0f} s",
+                 lambda, target, 100 * done, step, residual, tolerance, rate,
+                 done > 0 ? el * (1 - done) / done : std::numeric_limits<double>::infinity());
+    last = Clock::now();
+    last_step = step;
+    last_residual = residual;
+  }
 };
 
 }  // namespace
@@ -350,7 +367,7 @@ std::size_t StaticRelaxation::memory_bytes() const {
                   b(tracking_.u_start) + b(tracking_.rot_acc);
   for (const Mat6X* a : {&ref_, &ext_, &r_, &rt_, &w_, &zref_, &delta_}) n += b(*a);
   for (const auto& v : krylov_) n += b(v);
-  for (const Snapshot* sn : {&start_, &saved_})
+  for (const Snapshot* sn : {&start_, &saved_, &target_})
     n += b(sn->u) + b(sn->f_b) + b(sn->m_b) + b(sn->d_old) + sn->q.size() * sizeof(Eigen::Quaterniond);
   if (stiffness_) n += stiffness_->bytes();
   return n;
@@ -667,7 +684,7 @@ StaticLevel StaticRelaxation::relax_preconditioned(double target) {
       if (kForcingGamma * eta_prev * eta_prev > 0.1) eta = std::max(eta, kForcingGamma * eta_prev * eta_prev);
       eta = std::min(eta, kForcingMax);
       res = res_t;
-      progress.maybe_log("preconditioned", lambda, lv.steps, res, options_.tolerance);
+      progress.maybe_log_path(level_start, lambda, target, lv.steps, res, options_.tolerance);
     }
     if (!accepted || increment_iterations > kMaxIncrementIterations) {
       // (R5) cut: back to the increment's start, a quarter of the increment.

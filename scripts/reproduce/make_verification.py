@@ -217,8 +217,11 @@ def bend45(out, img, doc, golden):
     w("\n![bend45 convergence](img/bend45_convergence.png)\n")
     s11 = summary(out, "bend45_static/dem_p11", "dem")
     if s11:
-        w("DEM stable step of the 11-particle bend (D13, SI units): %.4g s; the static solution uses mass-scaled "
-          "dynamic relaxation (%d steps in total, %.1f s wall).\n" % (s11["dt_stable"], s11["steps"], s11["wall_time_s"]))
+        solver = s11.get("static_solver", "secant_damping")
+        w("DEM stable step of the 11-particle bend (D13, SI units): %.4g s; the static solution uses the %s static "
+          "solver (doc/theory.md R1-R8: %d %s in total, %.1f s wall).\n"
+          % (s11["dt_stable"], solver, s11["steps"],
+             "Newton iterations" if solver == "preconditioned" else "explicit steps", s11["wall_time_s"]))
 
 
 def dome_static(out, img, doc, golden):

@@ -116,8 +116,9 @@ TEST(DemStaticRelaxation, UnrestrainedRollUpClosesWithBothBondLaws) {
 
 /// The incremental law's equilibrium must not depend on how the solver gets there: the increments' step
 /// angle halved moves the bend's tip by less than this [m] (measured 5e-7 m; the path error falls like the
-/// square of the angle, R6). For scale: the total law's tip lies 9e-5 m away (3D rotations do not commute,
-/// so the incremental law is path dependent), 475f249's secant relaxation's 1.2e-4 m (its dynamic path).
+/// square of the angle, R6). For scale: at P = 300 N the total law's tip lies 1.0e-4 m away (3D rotations do
+/// not commute, so the incremental law is path dependent), 475f249's secant relaxation's 1.2e-4 m (its
+/// dynamic path).
 constexpr double kPathIndependence = 3e-6;
 
 TEST(DemStaticRelaxation, IncrementalLawEquilibriumDoesNotDependOnTheSolverPath) {
