@@ -82,11 +82,17 @@ std::array<double, 3> tip_cm(const json& s, std::size_t i, const std::string& st
 
 // ---- 45-degree bend, static (paper Table 1; doc/verification.md section 1) --------------------------------
 // Golden tip positions [cm] at P = 300, 450, 600 N (load factors 1, 1.5, 2), from results/reproduce/golden.txt.
-constexpr double kBendDem11[3][3] = {{22.262482, 58.793384, 40.194385}, {18.534169, 52.250984, 48.519825}, {15.713964, 47.160006, 53.502858}};
+// DEM: the incremental law (the model's default) is path dependent (doc/theory.md R6), and the golden is the
+// equilibrium of its slow-loading path, which the preconditioned static solver follows (issue 13, item 2.2).
+// 475f249's dynamic relaxation reached {22.262482, 58.793384, 40.194385} ... on its dynamic path, 0.012 cm
+// away (the other explicit relaxations, on theirs, 0.004-0.012 cm; the total law's tip 0.009 cm): all within
+// the paper's 1 % of the continuum, about half the 11 -> 21 particle change of the tip.
+constexpr double kBendDem11[3][3] = {{22.274469, 58.790098, 40.195474}, {18.545315, 52.248134, 48.521229}, {15.724172, 47.157534, 53.504408}};
 constexpr double kBendFem8[3][3] = {{22.271270, 58.806254, 40.198334}, {18.538794, 52.267019, 48.533659}, {15.715369, 47.176540, 53.524613}};
-// The DEM static solution stops its dynamic relaxation at a force residual of 1e-6 (relative); the tip then
-// sits within ~1e-4 cm of the fixed point. 2e-3 cm is 20 x that and still 10 x below the 11 -> 21 particle
-// change of the tip (~0.02 cm), so a change of the DEM's discretisation or bond law fails the test.
+// The DEM static solution stops at a force residual of 1e-6 (relative); the tip then sits within ~1e-4 cm of
+// the fixed point (halving the load increments' angle moves it 7e-5 cm). 2e-3 cm is 20 x that and still
+// 10 x below the 11 -> 21 particle change of the tip (~0.02 cm), so a change of the DEM's discretisation or
+// bond law fails the test.
 constexpr double kBendDemTolCm = 2e-3;
 // Newton converges the FEM to residuals ~1e-11; 1e-5 cm leaves room for summation-order round-off only.
 constexpr double kBendFemTolCm = 1e-5;
