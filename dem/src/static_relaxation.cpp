@@ -45,10 +45,13 @@ constexpr double kDifferenceStrain = 1e-7;
 /// (R3) forcing term of the inexact Newton iteration (Eisenstat & Walker 1996, choice 2: gamma (|r_k| /
 /// |r_k-1|)^2, at most kForcingMax, and no tighter than half the tolerance asks).
 constexpr double kForcingGamma = 0.9, kForcingMax = 0.1;
-/// (R4) Armijo line search on |r|: sufficient decrease 1e-4 alpha, halvings.
+/// (R4) the full Newton step is taken unless it raises the merit r . P^-1 r more than kMeritGrowth-fold (a
+/// divergence guard only: the first step of an increment raises it through the axial forces a rotating linear
+/// step leaves, which the next step removes; 1e2 instead cost the bend and roll-up 2-6 x the iterations);
+/// then Armijo halvings, sufficient decrease 1e-4 alpha.
+constexpr double kMeritGrowth = 1e8;
 constexpr double kArmijo = 1e-4;
 constexpr int kMaxHalvings = 5;
-constexpr double kMeritGrowth = 1e8;
 /// (R4) a Newton step is shortened to this multiple of the increment's step angle.
 constexpr double kNewtonAngleFactor = 2;
 /// (R5) Newton iterations of an increment after which it is cut (restarted from its start, a quarter as long).
@@ -654,8 +657,8 @@ StaticLevel StaticRelaxation::relax_preconditioned(double target) {
     const double angle = step_angle(delta_);
     const double bound = kNewtonAngleFactor * theta;
     if (angle > bound) delta_ *= bound / angle;
-    // (R4) Armijo backtracking on the merit r . P^-1 r: the residual in the energy norm, in which the large
-    // but stiff (axial) out-of-balance forces a rotating linear step leaves cost little, as they should.
+    // (R4) the merit r . P^-1 r: the residual in the energy norm, in which the large but stiff (axial)
+    // out-of-balance forces a rotating linear step leaves cost little, as they should.
     const double merit = preconditioned_norm2(r_);
     save(saved_, false);
     double alpha = 1, res_t = res;
@@ -665,7 +668,8 @@ StaticLevel StaticRelaxation::relax_preconditioned(double target) {
       displace(delta_, alpha);
       res_t = relative(evaluate(rt_));
       ++lv.evaluations;
-      if (std::isfinite(res_t) && preconditioned_norm2(rt_) <= (h == 0 ? kMeritGrowth : 1 - 2 * kArmijo * alpha) * merit) {
+      const double allowed = h == 0 ? kMeritGrowth : 1 - 2 * kArmijo * alpha;
+      if (std::isfinite(res_t) && preconditioned_norm2(rt_) <= allowed * merit) {
         accepted = true;
         break;
       }

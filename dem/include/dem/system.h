@@ -37,7 +37,7 @@ struct StepSums {
   double damping = 0;       ///< energy dissipated by all dashpots during the step [J] (>= 0)
   double residual2 = 0;     ///< static: squared out-of-balance norm over free DOFs (before the kick)
   double load2 = 0;         ///< static: squared applied-load norm
-  double rq_num = 0, rq_den = 0;    ///< static: secant Rayleigh quotient since the level start
+  double rq_num = 0, rq_den = 0;    ///< static: Rayleigh quotient since the level start (StaticTracking)
   double rq2_num = 0, rq2_den = 0;  ///< static: Rayleigh quotient of the last step's increment
 };
 
