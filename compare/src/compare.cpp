@@ -34,6 +34,12 @@ using nlohmann::json;
 namespace {
 
 constexpr double nan_value = std::numeric_limits<double>::quiet_NaN();
+
+/// A number of a solver summary, NaN when the key is missing or null (a static DEM run has no stable step).
+double number_or_nan(const json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : nan_value;
+}
+
 const std::array<const char*, 6> kComponents{{"ux_m", "uy_m", "uz_m", "rx_rad", "ry_rad", "rz_rad"}};
 
 // ---- expected agreement of matched mode (the report states these and flags larger differences) ----
@@ -694,8 +700,8 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
               {"wall_time_s", dem_run.wall_s},
               {"n_particles", dem_run.summary.value("n_particles", 0)},
               {"n_bonds", dem_run.summary.value("n_bonds", 0)},
-              {"dt_s", dem_run.summary.value("dt", nan_value)},
-              {"dt_stable_s", dem_run.summary.value("dt_stable", nan_value)},
+              {"dt_s", number_or_nan(dem_run.summary, "dt")},
+              {"dt_stable_s", number_or_nan(dem_run.summary, "dt_stable")},
               {"steps", dem_run.summary.value("steps", 0)},
               {"status", dem_run.summary.value("status", "")}}},
             {"fem",

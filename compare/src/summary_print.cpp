@@ -68,9 +68,11 @@ void print_summary(const nlohmann::json& s, const std::filesystem::path& dir) {
       }
     }
   }
-  if (s.contains("steps"))
+  if (s.contains("steps") && s.contains("dt_stable") && s["dt_stable"].is_number())
     std::printf("steps %.0f, dt %.6g s, stable dt %.6g s\n", number(s, "steps"), number(s, "dt"),
                 number(s, "dt_stable"));
+  else if (s.contains("steps"))
+    std::printf("steps %.0f\n", number(s, "steps"));
   if (s.contains("energy"))
     std::printf("energy balance error %.3e\n", number(s["energy"], "balance_error"));
   if (s.contains("modal")) print_modal(s);

@@ -215,6 +215,11 @@ void run_static(const model::Model& model, const Discretization& disc, System& s
       js["factorizations"] = lv.factorizations;
       js["load_increments"] = lv.load_increments;
       js["load_cuts"] = lv.load_cuts;
+      if (lv.fallback) {
+        js["fallback"] = "secant_damping";
+        js["newton_iterations"] = lv.newton_iterations;
+        js["newton_failed_at"] = lv.failed_at;
+      }
     }
     nlohmann::json st = nlohmann::json::object();
     for (const auto& sm : disc.stations) {
@@ -232,7 +237,15 @@ void run_static(const model::Model& model, const Discretization& disc, System& s
     out.snapshot(factor, sys);
     spdlog::info("dem static: load factor {} {} after {} {}, residual {:.3e} ({:.2f} s)", factor,
                  lv.converged ? "converged" : "NOT converged", lv.steps,
-                 opt.solver == StaticSolver::preconditioned ? "iterations" : "steps", lv.residual, seconds_since(t0));
+                 lv.fallback ? "steps of the secant_damping fallback"
+                 : opt.solver == StaticSolver::preconditioned ? "iterations" : "steps", lv.residual, seconds_since(t0));
+    if (!lv.converged && lv.fallback)
+      throw NumericalError("static relaxation did not converge at load factor " + sci(factor) +
+                           ": Newton (preconditioned) failed at load factor " + sci(lv.failed_at) +
+                           " even with load increments cut to 1e-6 of the level, and the explicit secant_damping "
+                           "relaxation that took over (R9) did not converge within " + std::to_string(lv.steps) +
+                           " steps: residual " + sci(lv.residual) + " > tolerance " + sci(opt.tolerance) +
+                           " (a mechanism, a limit point of the load path or an ill-conditioned model?)");
     if (!lv.converged && std::isfinite(lv.failed_at))
       throw NumericalError("static relaxation (preconditioned) did not converge at load factor " + sci(factor) +
                            ": Newton failed at load factor " + sci(lv.failed_at) + " even with load increments cut "
@@ -454,17 +467,9 @@ nlohmann::json run(const model::Model& model, const RunOptions& options) {
   };
   try {
     if (is_static) {
-      // The stable step of the real (unscaled) system, for the record.
-      const auto& kinds = disc.particles.kinds;
-      if (std::all_of(kinds.begin(), kinds.end(), [](const ParticleKind& k) { return k.mass > 0; })) {
-        const StableStep st = stable_step(disc, disc.particles, 0, 0);
-        summary["dt_stable"] = st.dt;
-        summary["dt_stable_undamped"] = st.dt_undamped;
-        summary["omega_max"] = st.omega_max;
-        summary["omega_gershgorin"] = st.omega_gershgorin;
-        spdlog::info("dem: omega_max = {:.6g} rad/s, Gershgorin {:.6g} rad/s, stable dt (undamped) {:.6g} s",
-                     st.omega_max, st.omega_gershgorin, st.dt_undamped);
-      }
+      // No stable step here: a static solve does not step in time (the Lanczos estimate that used to be written
+      // "for the record" took 0.9 s of the K6 dome's 0.95 s), so no dt_stable / omega_max keys.
+      for (const char* k : {"dt_stable", "dt_stable_undamped", "omega_max"}) summary.erase(k);
       run_static(model, disc, sys, out, summary, energy, steps);
     } else {
       run_dynamic(model, disc, sys, out, summary, energy, steps, vtk_on);

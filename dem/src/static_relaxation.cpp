@@ -1,4 +1,4 @@
-/// Static analysis of the DEM (THEORY 1.7, R1-R8). See dem/static_relaxation.h.
+/// Static analysis of the DEM (THEORY 1.7, R1-R9). See dem/static_relaxation.h.
 
 #include "dem/static_relaxation.h"
 
@@ -16,6 +16,7 @@
 #include "dem/stable_step.h"
 #include "dem/system.h"
 #include "model/errors.h"
+#include "model/run_control.h"
 
 namespace memdem::dem {
 
@@ -295,7 +296,14 @@ StaticRelaxation::StaticRelaxation(const model::Model& model, const Discretizati
     for (Mat6X* a : {&ref_, &ext_, &r_, &rt_, &w_, &zref_, &delta_}) a->setZero(6, np);
     return;
   }
-  if (options_.mass_scaling) {
+  set_up_explicit();
+}
+
+void StaticRelaxation::set_up_explicit() {
+  const auto np = static_cast<Eigen::Index>(disc_.particles.n_particles());
+  const Discretization& disc = disc_;
+  // The preconditioned solver's fallback (R9) always scales the masses (its options' mass_scaling is unset).
+  if (options_.mass_scaling || options_.solver == StaticSolver::preconditioned) {
     // Equilibrium does not depend on mass: every particle gets the mass and isotropic inertia that give it
     // the same local stable step dt = 1 (Gershgorin, D13).
     const Eigen::Matrix2Xd rows = stiffness_row_sums(disc);
@@ -319,6 +327,7 @@ StaticRelaxation::StaticRelaxation(const model::Model& model, const Discretizati
   tracking_.rot_acc.setZero(3, np);
   tracking_.diagonal_quotient = options_.solver == StaticSolver::adaptive_damping;
   sys_.static_tracking = &tracking_;
+  explicit_ready_ = true;
 }
 
 StaticRelaxation::~StaticRelaxation() {
@@ -329,8 +338,27 @@ double StaticRelaxation::dt() const { return sys_.dt; }
 
 StaticLevel StaticRelaxation::relax(double load_factor) {
   const auto t0 = Clock::now();
-  StaticLevel lv = options_.solver == StaticSolver::preconditioned ? relax_preconditioned(load_factor)
-                                                                    : relax_explicit(load_factor);
+  StaticLevel lv = options_.solver == StaticSolver::preconditioned
+                       ? relax_preconditioned(load_factor)
+                       : relax_explicit(load_factor, options_.solver, options_.max_steps);
+  if (options_.solver == StaticSolver::preconditioned && !lv.converged && std::isfinite(lv.failed_at) &&
+      lv.bad_particle < 0 && options_.fallback && stiffness_->shift() == 0 && stiffness_->unheld_dofs() == 0) {
+    // (R9) Newton failed even with tiny load increments on a stiffness that factors (stiffnesses 1e14 apart,
+    // a limit point): the level again from the failed increment's start, whose history is consistent, by the
+    // explicit secant_damping relaxation, which needs no factorisation and no descent direction. A singular
+    // stiffness (a mechanism) fails fast instead: the explicit solvers would only drift along it.
+    spdlog::warn("dem static: Newton failed at load factor {:.4g} of the level to {}; relaxing the level with "
+                 "the explicit secant_damping solver instead (R9)",
+                 lv.failed_at, load_factor);
+    restore(start_, true);
+    if (!explicit_ready_) set_up_explicit();
+    StaticLevel ex = relax_explicit(load_factor, StaticSolver::secant_damping, kDefaultExplicitSteps);
+    ex.fallback = true;
+    ex.newton_iterations = lv.steps;
+    ex.failed_at = lv.failed_at;
+    lv = ex;
+    if (lv.converged) factor_ = load_factor;
+  }
   sys_.v.setZero();
   sys_.L.setZero();
   lv.load_factor = load_factor;
@@ -597,6 +625,9 @@ StaticLevel StaticRelaxation::relax_preconditioned(double target) {
   refactor_if_rotated();
   Progress progress;
   while (true) {
+    // SIGINT / SIGTERM: stop between Newton iterations (the converged levels are written already).
+    model::check_stop_lazy([&] { return "at load factor " + std::to_string(lambda) + " of the level to " +
+                                        std::to_string(target) + ", Newton iteration " + std::to_string(lv.steps); });
     if (!std::isfinite(res)) {
       lv.bad_particle = sys_.first_non_finite();
       break;
@@ -722,10 +753,9 @@ StaticLevel StaticRelaxation::relax_preconditioned(double target) {
 // ---------------------------------------------------------------------------------------------------------
 // Explicit solvers: leapfrog steps of System with diagonal (scaled) masses.
 
-StaticLevel StaticRelaxation::relax_explicit(double load_factor) {
+StaticLevel StaticRelaxation::relax_explicit(double load_factor, StaticSolver solver, long max_steps) {
   StaticLevel lv;
   const auto np = static_cast<Eigen::Index>(disc_.particles.n_particles());
-  const StaticSolver solver = options_.solver;
   sys_.set_static_loads(load_factor);
   sys_.v.setZero();
   sys_.L.setZero();
@@ -742,7 +772,9 @@ StaticLevel StaticRelaxation::relax_explicit(double load_factor) {
   long fire_positive = 0;                              // FIRE: steps since the power was last negative
   Eigen::Matrix3Xd v_old, L_old;                       // FIRE: momenta before the kick (its force)
   Progress progress;
-  while (lv.steps < options_.max_steps) {
+  while (lv.steps < max_steps) {
+    model::check_stop_lazy([&] { return "at load factor " + std::to_string(load_factor) + ", relaxation step " +
+                                        std::to_string(lv.steps); });
     sys_.mass_damping =
         solver == StaticSolver::secant_damping || solver == StaticSolver::adaptive_damping ? damping_ : 0.0;
     sys_.evaluate_bonds();

@@ -1,4 +1,4 @@
-/// The DEM static solver of issue 13, item 2.2 (dem/static_relaxation.h, doc/theory.md R1-R8): the stalls of
+/// The DEM static solver of issue 13, item 2.2 (dem/static_relaxation.h, doc/theory.md R1-R9): the stalls of
 /// the secant-damped explicit relaxation of 475f249 on soft modes (a thin strip, a finely divided cantilever)
 /// and what the preconditioned Newton-Krylov solver that replaces it must keep: large rotations with both bond
 /// laws, an incremental-law equilibrium that does not depend on the solver's path, results independent of
@@ -196,8 +196,12 @@ TEST(DemStaticRelaxation, ResultsDoNotDependOnTheThreadCount) {
 constexpr long kFailFast = 100;
 
 TEST(DemStaticRelaxation, LoadedMechanismFailsFastNamingLevelResidualAndCause) {
-  // A cantilever pinned (not clamped) at the root: a rigid rotation about the pin carries the tip load.
-  model::Model m = load("cantilever.json", {"supports[0].dofs=\"pinned\""});
+  // A cantilever pinned (not clamped) at the root: a rigid rotation about the pin carries the tip load. The
+  // reader refuses this model (model/structure_check.h), so the pin is set in memory past the reader: the
+  // solver's own fail-fast is the second line of defence for mechanisms the topology check cannot see.
+  model::Model m = load("cantilever.json");
+  ASSERT_FALSE(m.supports.empty());
+  for (int d = 3; d < 6; ++d) m.supports[0].fixed[d] = false;
   std::string what;
   try {
     run_dem(m, scratch_dir("mechanism"));
@@ -212,6 +216,28 @@ TEST(DemStaticRelaxation, LoadedMechanismFailsFastNamingLevelResidualAndCause) {
   std::smatch it;
   ASSERT_TRUE(std::regex_search(what, it, std::regex("after ([0-9]+) iterations"))) << what;
   EXPECT_LE(std::stol(it[1]), kFailFast);
+}
+
+TEST(DemStaticRelaxation, NewtonFailureFallsBackToExplicitRelaxationAndHangsTheStripLikeACable) {
+  // Red team C07: a 1 m cantilever strip b = 1e-8 m x h = 0.02 m, the tip load 8.4 N across its weak axis
+  // (EI_weak = 3.5e-13 N m^2 against EA = 42 N, 1e14 apart): Newton fails at the first load increment (exit 3
+  // before R9). Without bending stiffness the strip hangs from the root like a cable stretched by the load:
+  // tip at z = -(L + P L / EA) = -1.2 m, x = 0 (the FEM reference: -1.2 m). The explicit fallback finds it.
+  model::Model m = load("cantilever.json", {"sections[0].b=1e-8"});
+  const double EA = m.materials.at(0).E * 1e-8 * 0.02;
+  const double L = 1.0, P = 8.4;
+  const nlohmann::json s = run_dem(m, scratch_dir("cable"));
+  const nlohmann::json& lv = s.at("static").at("levels").at(0);
+  EXPECT_TRUE(lv.value("converged", false));
+  EXPECT_EQ(lv.value("fallback", ""), "secant_damping") << lv.dump();
+  const auto pos = lv.at("stations").at("tip").at("position");
+  std::printf("[cable] tip (%.9f, %.3e, %.9f) m, closed form (0, 0, %.9f) m; %ld fallback steps after %ld "
+              "Newton iterations\n",
+              pos.at(0).get<double>(), pos.at(1).get<double>(), pos.at(2).get<double>(), -(L + P * L / EA),
+              lv.value("steps", 0L), lv.value("newton_iterations", 0L));
+  // The residual tolerance 1e-6 of the load: the position to ~1e-5 of the length.
+  EXPECT_NEAR(pos.at(2).get<double>(), -(L + P * L / EA), 1e-5);
+  EXPECT_NEAR(pos.at(0).get<double>(), 0.0, 1e-4);
 }
 
 TEST(DemStaticRelaxation, ProgramExitsWithStatusThreeWhenALevelDoesNotConverge) {

@@ -73,6 +73,11 @@ struct StaticLevel {
   /// Preconditioned, not converged before max_steps: the load factor at which the load increments were cut
   /// below kMinIncrement of the level (Newton failed there), else NaN.
   double failed_at = std::numeric_limits<double>::quiet_NaN();
+  /// Preconditioned: Newton failed (failed_at) and the level was relaxed again from the failed increment's
+  /// start by the explicit secant_damping solver (R9); steps / residual / converged are then its, and
+  /// newton_iterations the failed Newton's.
+  bool fallback = false;
+  long newton_iterations = 0;
 };
 
 class StaticRelaxation {
@@ -92,6 +97,8 @@ class StaticRelaxation {
     /// Preconditioned: only the 6x6 particle blocks of K_f as P, not the whole factored K_f (a block-Jacobi
     /// "mass scaling"; for the comparison).
     bool block_diagonal = false;
+    /// Preconditioned: when Newton fails (R5's cuts exhausted), relax the level with secant_damping (R9).
+    bool fallback = true;
     /// Preconditioned: the geometric stiffness in P (R2).
     GeometricStiffness geometric_stiffness = GeometricStiffness::tension;
     /// Preconditioned: largest rotation of a particle or bond axis by the linear step of a load increment
@@ -149,7 +156,9 @@ class StaticRelaxation {
   // Explicit solvers.
   StaticTracking tracking_;
   double damping_ = 0;  ///< secant / adaptive: the damping c carried from level to level [1/s]
-  StaticLevel relax_explicit(double load_factor);
+  bool explicit_ready_ = false;
+  void set_up_explicit();  ///< masses (scaled or real), dt and the tracking arrays of the explicit solvers
+  StaticLevel relax_explicit(double load_factor, StaticSolver solver, long max_steps);
 
   // Preconditioned solver (Newton-Krylov).
   std::unique_ptr<CorotatedStiffness> stiffness_;
