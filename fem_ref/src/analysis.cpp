@@ -19,6 +19,7 @@
 #include "fem_ref/element.h"
 #include "fem_ref/fem.h"
 #include "fem_ref/rotation.h"
+#include "fem_ref/time_step.h"
 #include "model/errors.h"
 #include "model/writers.h"
 
@@ -290,14 +291,17 @@ class FemAnalysis {
     return std::sqrt(n2) + 1e-3 * scale * std::sqrt(static_cast<double>(s.u.size()));
   }
 
-  /// Load control from factor lam0 to lam1 in `steps` increments with automatic halving on failure.
+  /// Load control from factor lam0 to lam1 in `steps` increments; a failed increment is halved and the smaller
+  /// increment kept, growing back x2 after easy steps (F7); below the floor (increment / 2^12) it fails.
   bool load_control(double lam0, double lam1, int steps, const VectorXd& f_ref, int& iterations,
                     double& residual) {
-    double lam = lam0, dlam = (lam1 - lam0) / steps;
+    double lam = lam0;
+    const double dir = lam1 >= lam0 ? 1.0 : -1.0;
+    StepMemory mem(std::abs(lam1 - lam0) / steps);
+    const int easy = easy_iterations(m_.analysis.fem.max_iterations);
     iterations = 0;
-    int cuts_here = 0;
     while (std::abs(lam1 - lam) > 1e-14 * std::max(1.0, std::abs(lam1))) {
-      if (std::abs(dlam) > std::abs(lam1 - lam)) dlam = lam1 - lam;
+      const double dlam = dir * std::min(mem.step(), std::abs(lam1 - lam));
       FemState trial = state_;
       int it = 0;
       const bool ok = m_.analysis.fem.nonlinear_solver == model::FemSettings::NonlinearSolver::kinsol
@@ -308,18 +312,21 @@ class FemAnalysis {
         state_ = trial;
         lam += dlam;
         ++stats_.steps;
+        mem.succeed(it <= easy);
         spdlog::info("fem static  lambda {:.6g}  iterations {:2d}  residual {:.3e}", lam, it, residual);
       } else {
         ++stats_.cuts;
-        if (++cuts_here > 20) {
-          std::ostringstream o;
-          o << "Newton did not converge at load factor " << lam + dlam << " (last converged " << lam
-            << ", step " << dlam << " after " << cuts_here - 1 << " cuts): " << last_failure_;
-          failure_message_ = o.str();
+        if (!mem.fail()) {
+          failure_message_ = fmt::format(
+              "Newton did not converge at load factor {:.6g} (last converged {:.6g}, step {:.6g}): the step fell "
+              "below the floor {:.6g} (the increment {:.6g} / 2^{}) after {} cuts in a row ({} at this level): {}",
+              lam + dlam, lam, dlam, mem.floor(), mem.nominal(), StepMemory::kFloorHalvings,
+              mem.failures_in_a_row(), mem.failures(),
+              last_failure_.empty() ? std::string("(no failure detail)") : last_failure_);
           return false;
         }
-        dlam *= 0.5;
-        spdlog::warn("fem static  no convergence at lambda {:.6g}: step cut to {:.3g}", lam + 2 * dlam, dlam);
+        spdlog::warn("fem static  no convergence at lambda {:.6g}: step cut to {:.3g} (kept)", lam + dlam,
+                     mem.step());
       }
     }
     return true;
@@ -327,66 +334,106 @@ class FemAnalysis {
 
   /// Crisfield's spherical arc-length (psi = 0, cylindrical in displacements) from the committed state, up
   /// to load factor lam_target (or n_max steps). Records every converged step in `path` (lambda, state).
+  /// The arc length dl is the Euclidean norm of the step's increment over all DOFs, translations in m and
+  /// spins in rad (SI). Converged: relative residual <= newton_tolerance, or the corotational round-off floor
+  /// of newton() (increment at round-off of the displacement and residual <= sqrt(tolerance)). A failed step
+  /// is retried with half the arc length, kept and grown back x2 after easy steps (F7), down to dl / 2^12.
   bool arc_length(double lam_target, double dl, int n_max, std::vector<std::pair<double, FemState>>& path,
                   double& lam_out) {
     const auto& fs = m_.analysis.fem;
     const VectorXd f_ref = load_vector(nullptr);
+    const int easy = easy_iterations(fs.max_iterations);
     double lam = lam_out;
     VectorXd f_int, dx_t, dx_r, prev_step = VectorXd::Zero(n_);
+    StepMemory mem(dl);
     for (int step = 0; step < n_max; ++step) {
       bool converged = false;
-      double ds = dl;
-      for (int attempt = 0; attempt < 12 && !converged; ++attempt) {
+      while (!converged) {
+        const double ds = mem.step();
         FemState s = state_;
-        internal_force(s, f_int, true);
-        factorize_tangent();
-        sys_.solve(f_ref, dx_t);
-        double sign = prev_step.dot(dx_t) >= 0 ? 1.0 : -1.0;  // follow the path (Feng's criterion)
-        double dlam = sign * ds / dx_t.norm();
-        VectorXd Du = dlam * dx_t;  // accumulated increment of the step (spins summed as vectors)
-        apply_increment(s, Du);
-        double lam_s = lam + dlam;
-        for (int it = 0; it < fs.max_iterations; ++it) {
+        double lam_s = lam, res = INFINITY;
+        int it = 0;
+        VectorXd Du;
+        try {
           internal_force(s, f_int, true);
-          const VectorXd r = free_only(lam_s * f_ref - f_int);
-          const double res = r.norm() / std::max(f_int.norm(), std::abs(lam_s) * f_ref.norm());
-          if (res <= fs.newton_tolerance) {
-            converged = true;
-            break;
-          }
           factorize_tangent();
           sys_.solve(f_ref, dx_t);
-          sys_.solve(r, dx_r);
-          ++stats_.iterations_total;
-          // |Du + dx_r + c dx_t|^2 = ds^2
-          const VectorXd w = Du + dx_r;
-          const double a1 = dx_t.squaredNorm(), a2 = 2 * dx_t.dot(w), a3 = w.squaredNorm() - ds * ds;
-          const double disc = a2 * a2 - 4 * a1 * a3;
-          if (!(disc >= 0)) break;
-          const double c1 = (-a2 + std::sqrt(disc)) / (2 * a1), c2 = (-a2 - std::sqrt(disc)) / (2 * a1);
-          // root with the smaller angle to the previous increment of the step
-          const double d1 = Du.dot(w + c1 * dx_t), d2 = Du.dot(w + c2 * dx_t);
-          const double c = d1 >= d2 ? c1 : c2;
-          const VectorXd dx = dx_r + c * dx_t;
-          apply_increment(s, dx);
-          Du += dx;
-          lam_s += c;
+          const double sign = prev_step.dot(dx_t) >= 0 ? 1.0 : -1.0;  // follow the path (Feng's criterion)
+          const double dlam = sign * ds / dx_t.norm();
+          Du = dlam * dx_t;  // accumulated increment of the step (spins summed as vectors)
+          apply_increment(s, Du);
+          lam_s = lam + dlam;
+          for (it = 0; it <= fs.max_iterations; ++it) {
+            internal_force(s, f_int, true);
+            const VectorXd r = free_only(lam_s * f_ref - f_int);
+            res = r.norm() / std::max({f_int.norm(), std::abs(lam_s) * f_ref.norm(), 1e-300});
+            if (!std::isfinite(res)) {
+              last_failure_ = "non-finite residual (" + largest_residual(r) + ")";
+              break;
+            }
+            if (res <= fs.newton_tolerance) {
+              converged = true;
+              break;
+            }
+            if (it == fs.max_iterations) {
+              last_failure_ = fmt::format("relative residual {:.3e} after {} iterations (tolerance {:.1e}), {}", res,
+                                          it, fs.newton_tolerance, largest_residual(r));
+              break;
+            }
+            factorize_tangent();
+            sys_.solve(f_ref, dx_t);
+            sys_.solve(r, dx_r);
+            ++stats_.iterations_total;
+            // |Du + dx_r + c dx_t|^2 = ds^2
+            const VectorXd w = Du + dx_r;
+            const double a1 = dx_t.squaredNorm(), a2 = 2 * dx_t.dot(w), a3 = w.squaredNorm() - ds * ds;
+            const double disc = a2 * a2 - 4 * a1 * a3;
+            if (!(disc >= 0)) {
+              last_failure_ = fmt::format("no real root of the arc-length constraint (relative residual {:.3e} after "
+                                          "{} iterations)", res, it);
+              break;
+            }
+            const double c1 = (-a2 + std::sqrt(disc)) / (2 * a1), c2 = (-a2 - std::sqrt(disc)) / (2 * a1);
+            // root with the smaller angle to the previous increment of the step
+            const double d1 = Du.dot(w + c1 * dx_t), d2 = Du.dot(w + c2 * dx_t);
+            const double c = d1 >= d2 ? c1 : c2;
+            const VectorXd dx = dx_r + c * dx_t;
+            apply_increment(s, dx);
+            Du += dx;
+            lam_s += c;
+            // round-off floor of the corotational forces (EA eps / load), as in newton(): the increment is at
+            // round-off of the displacement and the residual small
+            if (dx.norm() <= fs.newton_tolerance * displacement_norm(s) && res <= std::sqrt(fs.newton_tolerance)) {
+              converged = true;
+              break;
+            }
+          }
+        } catch (const NumericalError& ex) {
+          last_failure_ = std::string("singular tangent: ") + ex.what();
         }
         if (converged) {
           state_ = s;
           lam = lam_s;
           prev_step = Du;
           ++stats_.steps;
+          mem.succeed(it <= easy);
           path.emplace_back(lam, state_);
-          spdlog::info("fem arc-length  step {:3d}  lambda {:.6g}", step, lam);
+          spdlog::info("fem arc-length  step {:3d}  lambda {:.6g}  iterations {:2d}  arc length {:.3g}", step, lam, it,
+                       ds);
         } else {
           ++stats_.cuts;
-          ds *= 0.5;
+          if (!mem.fail()) {
+            failure_message_ = fmt::format(
+                "arc-length did not converge at step {} (last converged load factor {:.6g}, target {:.6g}; last "
+                "attempt: load factor {:.6g}, arc length {:.6g} m and rad): the arc length fell below the floor "
+                "{:.6g} (the arc length {:.6g} / 2^{}) after {} cuts in a row: {}",
+                step, lam, lam_target, lam_s, ds, mem.floor(), mem.nominal(), StepMemory::kFloorHalvings,
+                mem.failures_in_a_row(), last_failure_.empty() ? std::string("(no failure detail)") : last_failure_);
+            lam_out = lam;
+            return false;
+          }
+          spdlog::warn("fem arc-length  step {}: no convergence, arc length cut to {:.3g} (kept)", step, mem.step());
         }
-      }
-      if (!converged) {
-        lam_out = lam;
-        return false;
       }
       if ((lam_target > 0 && lam >= lam_target) || (lam_target < 0 && lam <= lam_target)) break;
     }
@@ -411,17 +458,19 @@ class FemAnalysis {
     const int cd = sys_.dof(v, c);
     iterations = 0;
     double u0 = dof_value(state_, v, c);
-    double du = (target - u0) / std::max(1, steps);
-    int cuts = 0;
+    const double dir = target >= u0 ? 1.0 : -1.0;
+    StepMemory mem(std::abs(target - u0) / std::max(1, steps));
+    const int easy = easy_iterations(fs.max_iterations);
     VectorXd f_int, dx_t, dx_r;
     while (std::abs(target - u0) > 1e-14 * std::max(1.0, std::abs(target))) {
-      if (std::abs(du) > std::abs(target - u0)) du = target - u0;
+      const double du = dir * std::min(mem.step(), std::abs(target - u0));
       const double u1 = u0 + du;
       FemState s = state_;
       double lam_s = lam;
       bool converged = false;
       std::string why;
-      for (int it = 0; it <= fs.max_iterations; ++it) {
+      int it_step = 0;
+      for (int it = 0; it <= fs.max_iterations; it_step = ++it) {
         internal_force(s, f_int, true);
         const VectorXd r = free_only(lam_s * f_ref - f_int);
         const double gap = u1 - dof_value(s, v, c);
@@ -466,18 +515,19 @@ class FemAnalysis {
         lam = lam_s;
         u0 = u1;
         ++stats_.steps;
+        mem.succeed(it_step <= easy);
         spdlog::info("fem displacement control  {} = {:.6g}  lambda {:.6g}", dof_name(cd), u1, lam);
       } else {
         ++stats_.cuts;
-        if (++cuts > 20) {
+        if (!mem.fail()) {
           failure_message_ = fmt::format(
-              "displacement control did not converge at {} = {:.6g} (last converged {:.6g}, load factor {:.6g}): {}",
-              dof_name(cd), u1, u0, lam, why);
+              "displacement control did not converge at {} = {:.6g} (last converged {:.6g}, load factor {:.6g}): "
+              "the step fell below the floor {:.6g} after {} cuts in a row: {}",
+              dof_name(cd), u1, u0, lam, mem.floor(), mem.failures_in_a_row(), why);
           return false;
         }
-        du *= 0.5;
-        spdlog::warn("fem displacement control: no convergence at {} = {:.6g}: step cut to {:.3g}", dof_name(cd),
-                     u1, du);
+        spdlog::warn("fem displacement control: no convergence at {} = {:.6g}: step cut to {:.3g} (kept)",
+                     dof_name(cd), u1, mem.step());
       }
     }
     return true;
@@ -922,7 +972,50 @@ json run_static(const model::Model& m, FemAnalysis& a, const std::filesystem::pa
 
 }  // namespace
 
+void check_input(const model::Model& m) {
+  const std::string file = m.source_file.empty() ? "<model>" : m.source_file;
+  std::vector<Problem> problems;
+  const auto& fs = m.analysis.fem;
+  if (m.analysis.type == model::AnalysisType::dynamic) {
+    if (m.discretization.fem_mass == model::MassMatrix::consistent)
+      problems.push_back({file, "discretization.fem.mass",
+                          "\"consistent\" is not supported in a dynamic analysis (value \"consistent\"; expected "
+                          "\"lumped\"): the FEM applies the consistent matrix as a constant matrix on the "
+                          "accelerations, a small-rotation form that gives wrong inertia forces once the elements "
+                          "rotate (on the 45-degree bend's step load the tip history leaves the lumped one by 5 to 9 % of "
+                          "the peak in translation, 33 % in rotation); \"lumped\" has exact rigid-body "
+                          "inertia (D1-D2). \"consistent\" stays available for modal analyses"});
+    const bool from_output = m.output.history_interval > 0;
+    const double h = history_interval(m);
+    const double rows = OutputSchedule::count(h, m.analysis.duration);
+    if (!(rows <= kMaxHistoryRows))
+      problems.push_back({file, from_output ? "output.history_interval" : "analysis.output_interval",
+                          fmt::format("gives {:.6g} history rows over the duration {:.6g} s (value {:.6g} s; expected "
+                                      ">= {:.6g} s, at most {:.0e} rows)",
+                                      rows, m.analysis.duration, h, m.analysis.duration / (kMaxHistoryRows - 1),
+                                      kMaxHistoryRows)});
+    if (m.output.vtk_interval > 0) {
+      const double snaps = OutputSchedule::count(m.output.vtk_interval, m.analysis.duration);
+      if (!(snaps <= kMaxVtkSnapshots))
+        problems.push_back({file, "output.vtk_interval",
+                            fmt::format("gives {:.6g} VTK snapshots over the duration {:.6g} s (value {:.6g} s; "
+                                        "expected >= {:.6g} s, at most {:.0e} snapshots)",
+                                        snaps, m.analysis.duration, m.output.vtk_interval,
+                                        m.analysis.duration / (kMaxVtkSnapshots - 1), kMaxVtkSnapshots)});
+    }
+  }
+  if (m.analysis.type == model::AnalysisType::static_ &&
+      fs.path_following == model::FemSettings::PathFollowing::arc_length &&
+      fs.nonlinear_solver == model::FemSettings::NonlinearSolver::kinsol)
+    problems.push_back({file, "analysis.fem.nonlinear_solver",
+                        "\"kinsol\" with path_following \"arc_length\" is not supported (value \"kinsol\"; expected "
+                        "\"newton\"): KINSOL solves F(x) = 0 at a fixed load, the arc-length step needs the "
+                        "bordered constraint the built-in Newton solves"});
+  if (!problems.empty()) throw InputError(std::move(problems));
+}
+
 nlohmann::json run(const model::Model& m, const RunOptions& options) {
+  check_input(m);
   const auto t0 = std::chrono::steady_clock::now();
   const double cpu0 = PhaseTimer::cpu_now();
   FemAnalysis a(m);
@@ -969,7 +1062,7 @@ nlohmann::json modal(const model::Model& m, int n_modes, const RunOptions& optio
   s["modal"] = a.modal(n_modes);
   s["status"] = "ok";
   s["message"] = "";
-  const std::filesystem::path dir = options.out_dir.empty() ? std::filesystem::path() : options.out_dir / "fem";
+  const std::filesystem::path dir = options.out_dir.empty() ? std::filesystem::path() : options.out_dir / "modal";
   if (!dir.empty()) std::filesystem::create_directories(dir);
   finish(s, a, t0, dir);
   return s;

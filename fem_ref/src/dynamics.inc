@@ -1,10 +1,16 @@
-// Dynamics (F4), included into analysis.cpp's anonymous namespace: Newmark / HHT-alpha on SO(3).
+// Dynamics (F4, F6, F7), included into analysis.cpp's anonymous namespace: Newmark / HHT-alpha on SO(3).
 // Translations: classical Newmark. Rotations: body angular velocity W and acceleration A per vertex,
 // R_{n+1} = R_n exp(Theta), Theta = dt W_n + dt^2 ((1/2 - beta) A_n + beta A_{n+1}), W_{n+1} = W_n +
 // dt ((1 - gamma) A_n + gamma A_{n+1}) (material form, Simo & Vu-Quoc 1988). Inertia: lumped (D1-D2, exact
-// rigid-body moments R (J A + W x J W)) or consistent (the constant matrix on (a, R A): small rotations).
+// rigid-body moments R (J A + W x J W)); the consistent matrix is refused for dynamics (check_input).
 // Rayleigh C = alpha M + beta K0 (K0: initial stiffness; "tangent": the tangent at the step start).
-// Base excitation: relative formulation, F = -M r a_g(t).
+// Base excitation: relative formulation, F = -M r a_g(t). Time step: the accuracy rule F6 (never the
+// output interval); outputs are interpolated between step ends (F6), so they do not touch the stepping.
+
+/// Largest translation [m] and rotation [rad] over the vertices (F6 measures them separately).
+struct Amplitude {
+  double u = 0, theta = 0;
+};
 
 struct DynState {
   FemState s;
@@ -25,7 +31,9 @@ class Dynamics {
     alpha_hht_ = fs.integrator == model::FemSettings::Integrator::hht ? fs.hht_alpha : 0.0;
     beta_ = 0.25 * (1 - alpha_hht_) * (1 - alpha_hht_);
     gamma_ = 0.5 - alpha_hht_;
-    lumped_ = m.discretization.fem_mass == model::MassMatrix::lumped;
+    // check_input() refuses the consistent matrix for dynamics (a small-rotation form); a contract here.
+    if (m.discretization.fem_mass != model::MassMatrix::lumped)
+      throw std::logic_error("fem_ref dynamics: lumped mass only (check_input refuses \"consistent\")");
     const std::size_t nv = an.disc().n_vertices();
     // Per-vertex lumped blocks (translational m I, rotary J0 in reference axes), nodal masses included.
     Jv_.assign(nv, Matrix3d::Zero());
@@ -79,6 +87,14 @@ class Dynamics {
     if (m_.ground_motion) f -= (*m_.ground_motion)(t)*Mr_;
     return f;
   }
+  /// Its right limit at a breakpoint t (functions just after t; no ground acceleration from the record's end
+  /// on, which the record's own rounding slack would hide for a few ulps).
+  VectorXd external_right(double t, double record_end, double merge) const {
+    const double tr = std::max(t + merge, std::nextafter(t, INFINITY));
+    VectorXd f = an_.load_vector(&tr);
+    if (m_.ground_motion && t < record_end) f -= (*m_.ground_motion)(tr)*Mr_;
+    return f;
+  }
 
   /// Velocity vector (translations, spatial angular velocity R W).
   VectorXd velocity(const DynState& d) const {
@@ -95,38 +111,146 @@ class Dynamics {
 
   VectorXd inertia(const DynState& d) const {
     VectorXd f = VectorXd::Zero(n_);
-    if (lumped_) {
-      for (std::size_t v = 0; v < d.s.u.size(); ++v) {
-        const Vector3d fi = mv_[v] * d.a[v];
-        const Vector3d mi = d.s.q[v] * (Jv_[v] * d.A[v] + d.W[v].cross(Jv_[v] * d.W[v]));
-        for (int c = 0; c < 3; ++c) {
-          f[an_.sys().dof(v, c)] = fi[c];
-          f[an_.sys().dof(v, 3 + c)] = mi[c];
-        }
+    for (std::size_t v = 0; v < d.s.u.size(); ++v) {
+      const Vector3d fi = mv_[v] * d.a[v];
+      const Vector3d mi = d.s.q[v] * (Jv_[v] * d.A[v] + d.W[v].cross(Jv_[v] * d.W[v]));
+      for (int c = 0; c < 3; ++c) {
+        f[an_.sys().dof(v, c)] = fi[c];
+        f[an_.sys().dof(v, 3 + c)] = mi[c];
       }
-    } else {
-      VectorXd acc = VectorXd::Zero(n_);
-      for (std::size_t v = 0; v < d.s.u.size(); ++v) {
-        const Vector3d al = d.s.q[v] * d.A[v];
-        for (int c = 0; c < 3; ++c) {
-          acc[an_.sys().dof(v, c)] = d.a[v][c];
-          acc[an_.sys().dof(v, 3 + c)] = al[c];
-        }
-      }
-      f = an_.mass() * acc;
     }
     return f;
   }
 
   double kinetic_energy(const DynState& d) const {
-    if (lumped_) {
-      double k = 0;
-      for (std::size_t v = 0; v < d.s.u.size(); ++v)
-        k += 0.5 * mv_[v] * d.v[v].squaredNorm() + 0.5 * d.W[v].dot(Jv_[v] * d.W[v]);
-      return k;
+    double k = 0;
+    for (std::size_t v = 0; v < d.s.u.size(); ++v)
+      k += 0.5 * mv_[v] * d.v[v].squaredNorm() + 0.5 * d.W[v].dot(Jv_[v] * d.W[v]);
+    return k;
+  }
+
+  /// The largest |u_v| [m] and |theta_v| [rad] over the vertices of a nodal field (F6).
+  static Amplitude largest(const std::vector<Vector3d>& u, const std::vector<Vector3d>& theta) {
+    Amplitude x;
+    for (std::size_t v = 0; v < u.size(); ++v) {
+      x.u = std::max(x.u, u[v].norm());
+      x.theta = std::max(x.theta, theta[v].norm());
     }
-    const VectorXd x = velocity(d);
-    return 0.5 * x.dot(an_.mass() * x);
+    return x;
+  }
+  /// Largest displacement and rotation-vector length of a state (the response scale of F6).
+  static Amplitude largest(const FemState& s) {
+    std::vector<Vector3d> th(s.q.size());
+    for (std::size_t v = 0; v < s.q.size(); ++v) th[v] = quat_log(s.q[v]);
+    return largest(s.u, th);
+  }
+  /// The Zienkiewicz-Xie local error estimate of the step n -> t (F6), e = h^2 (beta - 1/6) (a_{n+1} - a_n)
+  /// for translations and the body A for rotations: its largest vertex value of each.
+  Amplitude local_error(const DynState& n, const DynState& t, double h) const {
+    const double c = h * h * (beta_ - 1.0 / 6.0);
+    std::vector<Vector3d> eu(n.a.size()), et(n.a.size());
+    for (std::size_t v = 0; v < n.a.size(); ++v) {
+      eu[v] = c * (t.a[v] - n.a[v]);
+      et[v] = c * (t.A[v] - n.A[v]);
+    }
+    return largest(eu, et);
+  }
+
+  /// A jump df of the external load at a committed step end (F6): u and v are continuous, the acceleration
+  /// jumps by M^{-1} df (lumped: per vertex; rotations in the body frame).
+  void apply_load_jump(DynState& d, const VectorXd& df) const {
+    for (std::size_t v = 0; v < d.s.u.size(); ++v) {
+      Vector3d f, mo;
+      for (int c = 0; c < 3; ++c) {
+        f[c] = an_.sys().constrained(an_.sys().dof(v, c)) ? 0.0 : df[an_.sys().dof(v, c)];
+        mo[c] = an_.sys().constrained(an_.sys().dof(v, 3 + c)) ? 0.0 : df[an_.sys().dof(v, 3 + c)];
+      }
+      if (mv_[v] > 0) d.a[v] += f / mv_[v];
+      if (mo.squaredNorm() > 0) d.A[v] += Jv_[v].ldlt().solve(d.s.q[v].conjugate() * mo);
+    }
+  }
+
+  /// The state at t_n + s h (s in [0, 1]) between the committed step ends a (t_n) and b (t_n + h) (F6): cubic
+  /// Hermite in u from (u, v) at both ends; rotations R_n exp(theta(s)) with theta the cubic Hermite of the
+  /// body rotation vector, theta(0) = 0, theta'(0) = h W_n, theta(1) = log(R_n^T R_n+1), theta'(1) =
+  /// h T_s(theta(1))^{-T} W_n+1 (W = T_s(theta)^T dtheta/dt); velocities are the derivatives. Accelerations
+  /// are linear (not output).
+  void interpolate(const DynState& a, const DynState& b, double h, double s, DynState& out) const {
+    const double s2 = s * s, s3 = s2 * s;
+    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+    const double d00 = 6 * s2 - 6 * s, d10 = 3 * s2 - 4 * s + 1, d01 = -d00, d11 = 3 * s2 - 2 * s;
+    out = a;
+    for (std::size_t v = 0; v < a.s.u.size(); ++v) {
+      out.s.u[v] = h00 * a.s.u[v] + h10 * h * a.v[v] + h01 * b.s.u[v] + h11 * h * b.v[v];
+      out.v[v] = (d00 * a.s.u[v] + d01 * b.s.u[v]) / h + d10 * a.v[v] + d11 * b.v[v];
+      const Vector3d Theta = quat_log(a.s.q[v].conjugate() * b.s.q[v]);
+      const Vector3d th1 = h * (tangent_ts_inv(Theta).transpose() * b.W[v]);
+      const Vector3d th = h10 * h * a.W[v] + h01 * Theta + h11 * th1;
+      const Vector3d dth = (d10 * h * a.W[v] + d01 * Theta + d11 * th1) / h;
+      out.s.q[v] = (a.s.q[v] * quat_exp(th)).normalized();
+      out.W[v] = tangent_ts(th).transpose() * dth;
+      out.a[v] = (1 - s) * a.a[v] + s * b.a[v];
+      out.A[v] = (1 - s) * a.A[v] + s * b.A[v];
+    }
+  }
+
+  /// The a-priori response scale of F6: the largest displacement and rotation of x = (K0 + (2 pi / T)^2 M)^{-1}
+  /// f_peak over the loads grouped by time function and the ground motion (the static response of a structure
+  /// stiffer than the run's duration, the displacement over the run of a floating one). 0 if singular.
+  Amplitude static_response_scale() {
+    const double T = m_.analysis.duration, w2 = std::pow(2 * M_PI / T, 2);
+    std::vector<VectorXd> loads;
+    std::vector<int> fn;
+    for (const auto& ld : m_.loads)
+      if (std::find(fn.begin(), fn.end(), ld.function) == fn.end()) fn.push_back(ld.function);
+    for (int f : fn) {
+      VectorXd x = VectorXd::Zero(n_);
+      for (const auto& ld : m_.loads) {
+        if (ld.function != f) continue;
+        const int v = an_.disc().node_vertex[ld.node];
+        for (int c = 0; c < 3; ++c) {
+          x[an_.sys().dof(v, c)] += ld.force[c];
+          x[an_.sys().dof(v, 3 + c)] += ld.moment[c];
+        }
+      }
+      loads.push_back((f >= 0 ? function_peak(m_.functions[f]) : 1.0) * x);
+    }
+    if (m_.ground_motion) {
+      double peak = 0;
+      for (double a : m_.ground_motion->acc) peak = std::max(peak, std::abs(a));
+      loads.push_back(peak * Mr_);
+    }
+    if (loads.empty()) return {};
+    std::vector<Matrix12d>& Ke = an_.element_tangents();
+    Ke = K0e_;
+    std::vector<Matrix6d> vm(mv_.size(), Matrix6d::Zero());
+    for (std::size_t v = 0; v < mv_.size(); ++v) {
+      vm[v].topLeftCorner<3, 3>() = w2 * mv_[v] * Matrix3d::Identity();
+      vm[v].bottomRightCorner<3, 3>() = w2 * Jv_[v];
+    }
+    invalidate_factorization();
+    try {
+      an_.factorize_tangent(&vm);
+    } catch (const NumericalError& ex) {
+      spdlog::warn("fem dynamic: response scale D_static not available ({}); the error control uses the "
+                   "response so far only",
+                   ex.what());
+      return {};
+    }
+    Amplitude d;
+    VectorXd x;
+    for (const VectorXd& f : loads) {
+      an_.sys().solve(an_.free_only(f), x);
+      std::vector<Vector3d> u(mv_.size()), th(mv_.size());
+      for (std::size_t v = 0; v < mv_.size(); ++v)
+        for (int c = 0; c < 3; ++c) {
+          u[v][c] = x[an_.sys().dof(v, c)];
+          th[v][c] = x[an_.sys().dof(v, 3 + c)];
+        }
+      const Amplitude a = largest(u, th);
+      if (std::isfinite(a.u) && std::isfinite(a.theta)) d = {std::max(d.u, a.u), std::max(d.theta, a.theta)};
+    }
+    return d;
   }
 
   /// Newmark kinematics of the trial state from the committed one (n) and the trial positions.
@@ -141,13 +265,14 @@ class Dynamics {
     }
   }
 
-  /// One step from n (time t) to t + dt; false if Newton did not converge.
-  bool step(const DynState& n, DynState& t, double time, double dt, const VectorXd& fint_n,
-            const VectorXd& fext_n, int& iterations) {
+  /// One step of length dt from n to t; fext_1: the external load at the step end (its left limit at a
+  /// breakpoint). False if Newton did not converge.
+  bool step(const DynState& n, DynState& t, double dt, const VectorXd& fint_n, const VectorXd& fext_n,
+            const VectorXd& fext_1, int& iterations) {
     const auto& fs = m_.analysis.fem;
     const double al = alpha_hht_;
     an_.timer().enter("step start (loads, damping, predictor)");
-    const VectorXd fext = (1 + al) * external(time + dt) - al * fext_n;
+    const VectorXd fext = (1 + al) * fext_1 - al * fext_n;
     const VectorXd cv_n = damping_force(velocity(n));
     t = n;
     // predictor: constant velocity for translations and rotations (Theta = dt W_n)
@@ -168,9 +293,8 @@ class Dynamics {
     // kContraction; otherwise the current tangent is factorised (full Newton). Converges to the same
     // tolerance; saves most factorisations of a mildly nonlinear run (profile: the factorisation dominates).
     constexpr double kContraction = 0.2;
-    // "The same dt": steps clipped to the output times differ from dt by round-off of t (dt = 0.005 s with
-    // output every 0.01 s gave 4.999999999999e-3 on a third of the steps, each refactorised for nothing);
-    // a real change of dt (a cut, a short last step) is far larger than this relative tolerance.
+    // "The same dt": steps that land on a breakpoint may differ from the ladder step by round-off of t; a
+    // real change of dt (a cut, a landing step) is far larger than this relative tolerance.
     constexpr double kSameStepTolerance = 1e-9;
     bool fresh = !(have_factor_ && std::abs(factor_dt_ - c_m) <= kSameStepTolerance * c_m);
     double res_prev = INFINITY;
@@ -226,19 +350,14 @@ class Dynamics {
       for (std::size_t e = 0; e < Ke.size(); ++e) {
         Ke[e] *= (1 + al);
         Ke[e] += c_c * rb_ * (tangent_damping_ ? Ke[e] / (1 + al) : K0e_[e]);
-        if (!lumped_) Ke[e] += (c_m + c_c * ra_) * an_.element_masses()[e];
       }
       std::vector<Matrix6d>& vm = vm_;
       vm.assign(n.s.u.size(), Matrix6d::Zero());
       for (std::size_t v = 0; v < n.s.u.size(); ++v) {
-        if (lumped_) {
-          const Matrix3d R = t.s.q[v].toRotationMatrix();
-          vm[v].topLeftCorner<3, 3>() = mv_[v] * Matrix3d::Identity();
-          vm[v].bottomRightCorner<3, 3>() = R * Jv_[v] * R.transpose();
-          vm[v] *= (c_m + c_c * ra_);
-        } else {
-          vm[v] = (c_m + c_c * ra_) * an_.vertex_masses()[v];
-        }
+        const Matrix3d R = t.s.q[v].toRotationMatrix();
+        vm[v].topLeftCorner<3, 3>() = mv_[v] * Matrix3d::Identity();
+        vm[v].bottomRightCorner<3, 3>() = R * Jv_[v] * R.transpose();
+        vm[v] *= (c_m + c_c * ra_);
       }
       try {
         an_.factorize_tangent(&vm);
@@ -276,7 +395,7 @@ class Dynamics {
   FemAnalysis& an_;
   std::size_t n_;
   double alpha_hht_ = 0, beta_ = 0.25, gamma_ = 0.5;
-  bool lumped_ = true, tangent_damping_ = false;
+  bool tangent_damping_ = false;
   std::vector<Matrix3d> Jv_;
   std::vector<double> mv_;
   std::vector<Matrix12d> K0e_;
@@ -292,16 +411,48 @@ class Dynamics {
   void invalidate_factorization() { have_factor_ = false; }
 };
 
+/// Largest step of the automatic rule as a fraction of the duration when no record caps it (F6): a smooth
+/// load's history is still sampled at 200 points or more.
+constexpr int kMinStepsPerRun = 200;
+/// A load difference across a breakpoint above this fraction of the load is a jump (acceleration reset);
+/// below it, the rounding of two one-sided evaluations at a kink.
+constexpr double kJumpThreshold = 1e-9;
+
+/// The output interval of the history (F6: outputs never set the step) [s].
+double history_interval(const model::Model& m) {
+  return m.output.history_interval > 0 ? m.output.history_interval
+         : m.analysis.output_interval > 0 ? m.analysis.output_interval
+                                          : m.analysis.duration / 1000;
+}
+
+/// The dynamic step rule of the model (F6).
+StepRule step_rule(const model::Model& m, const LoadBreakpoints& bp) {
+  StepRule r;
+  const auto& fs = m.analysis.fem;
+  r.duration = m.analysis.duration;
+  r.tolerance = fs.time_tolerance;
+  r.easy_iterations = easy_iterations(fs.max_iterations);
+  const std::optional<double> given = fs.dt ? fs.dt : m.analysis.dt;
+  r.adaptive = !given;
+  r.h_cap = given ? *given : r.duration / kMinStepsPerRun;
+  if (r.adaptive && bp.sample_dt > 0) r.h_cap = std::min(r.h_cap, bp.sample_dt);
+  return r;
+}
+
 json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::path& dir, json& s) {
   a.timer().enter("dynamics set-up (K0, initial acceleration, writers)");
   Dynamics dyn(m, a);
   dyn.set_tangent_damping(m.analysis.fem.damping_matrix == model::FemSettings::DampingMatrix::tangent);
-  const double out_dt = m.output.history_interval > 0 ? m.output.history_interval
-                        : m.analysis.output_interval > 0 ? m.analysis.output_interval
-                                                         : m.analysis.duration / 1000;
-  const double dt0 = m.analysis.fem.dt ? *m.analysis.fem.dt : m.analysis.dt ? *m.analysis.dt : out_dt;
+  const double T = m.analysis.duration;
+  const LoadBreakpoints bp = load_breakpoints(m);
+  const StepRule rule = step_rule(m, bp);
+  StepController ctl(rule);
+  // breakpoints closer than this are one (a step of a few ulps would wreck a = du / (beta h^2))
+  const double merge = 1e-9 * ctl.floor();
+  const OutputSchedule hist_out(history_interval(m), T);
+  const OutputSchedule vtk_out = m.output.vtk_interval > 0 ? OutputSchedule(m.output.vtk_interval, T) : OutputSchedule();
   const std::size_t nv = a.disc().n_vertices();
-  DynState cur, trial;
+  DynState cur, trial, prev, at;
   cur.reset(nv);
   trial.reset(nv);
   std::unique_ptr<model::HistoryWriter> hist, energy;
@@ -310,17 +461,15 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
     hist = std::make_unique<model::HistoryWriter>(dir / "history.csv", a.history_columns());
     energy = std::make_unique<model::HistoryWriter>(
         dir / "energy.csv", std::vector<std::string>{"time_s", "kinetic_J", "strain_J"});
-    if (m.output.vtk_interval > 0)
+    if (vtk_out.n > 0)
       vtk = std::make_unique<model::VtkSeriesWriter>(dir, "fem", model::VtkSeriesWriter::Format::unstructured);
   }
-  // strain energy: from the step-end force sweep (same sum as strain_energy(), no extra element sweep)
-  auto output = [&](double t, double strain) {
-    PhaseTimer::Scope scope(a.timer(), "output (history, energy)");
-    if (hist) hist->write_row(a.history_row(t, cur.s));
-    if (energy) energy->write_row(std::vector<double>{t, dyn.kinetic_energy(cur), strain});
-  };
+  const Amplitude D_static = rule.adaptive ? dyn.static_response_scale() : Amplitude{};
+  // rotations below (translation scale / model size) do not move the structure: the floor of their scale
+  double model_size = 0;
+  for (const auto& x : a.disc().X) model_size = std::max(model_size, (x - a.disc().X[0]).norm());
   // initial acceleration from equilibrium at t = 0 (M a0 = f_ext(0) - f_int(0) - C v0 with v0 = 0):
-  // starting from rest and zero deformation, a0 = M^{-1} f_ext(0) (lumped translations).
+  // starting from rest and zero deformation, a0 = M^{-1} f_ext(0).
   VectorXd fint_n = VectorXd::Zero(a.n_dofs()), fext_n = dyn.external(0.0);
   {
     std::vector<Matrix12d>& Ke = a.element_tangents();
@@ -336,61 +485,139 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
         cur.A[v][c] = acc[a.sys().dof(v, 3 + c)];
       }
   }
-  double t = 0, next_out = out_dt, next_vtk = m.output.vtk_interval;
-  if (vtk) a.write_vtk(*vtk, 0.0, cur.s);
-  output(0.0, energy ? a.strain_energy(cur.s) : 0.0);
+  long k_hist = 0, k_vtk = 0;
+  // Outputs at the scheduled times in (t_prev, t]: the step-end state where a time is the step end (to
+  // round-off of t), else the interpolation F6 between the two committed step ends.
+  auto write_outputs = [&](double t_prev, double t_now, double h) {
+    PhaseTimer::Scope scope(a.timer(), "output (history, energy, VTK)");
+    const double slack = 1e-9 * h;
+    auto state_at = [&](double tau) -> const DynState& {
+      if (h == 0 || tau >= t_now - slack) return cur;
+      dyn.interpolate(prev, cur, h, std::clamp((tau - t_prev) / h, 0.0, 1.0), at);
+      return at;
+    };
+    for (; k_hist < hist_out.n && hist_out.time(k_hist) <= t_now + slack; ++k_hist) {
+      const double tau = hist_out.time(k_hist);
+      const DynState& st = state_at(tau);
+      if (hist) hist->write_row(a.history_row(tau, st.s));
+      if (energy) energy->write_row(std::vector<double>{tau, dyn.kinetic_energy(st), a.strain_energy(st.s)});
+    }
+    for (; k_vtk < vtk_out.n && vtk_out.time(k_vtk) <= t_now + slack; ++k_vtk) {
+      const double tau = vtk_out.time(k_vtk);
+      if (vtk) a.write_vtk(*vtk, tau, state_at(tau).s);
+    }
+  };
+  write_outputs(0.0, 0.0, 0.0);
   a.timer().leave("dynamics set-up (K0, initial acceleration, writers)");
   long n_steps = 0;
-  double max_disp = 0;
+  double max_disp = 0, t = 0, anchor = 0, anchor_h = 0;
+  long anchor_k = 0;
+  Amplitude D_run;
   bool ok = true;
   std::string message;
-  const double eps = 1e-9 * dt0;
-  while (t < m.analysis.duration - eps) {
-    double dt = std::min(dt0, m.analysis.duration - t);
-    if (next_out - t > eps) dt = std::min(dt, next_out - t);
-    int cuts = 0, it = 0;
-    bool conv = false;
-    while (!(conv = dyn.step(cur, trial, t, dt, fint_n, fext_n, it))) {
+  spdlog::info("fem dynamic  time step: {}", ctl.describe());
+  while (t < T) {
+    const double t_break = bp.next_after(t, merge);
+    const double h = ctl.attempt(t, t_break);
+    const bool landing = h == t_break - t;
+    // t = anchor + k h while the step stays the same: no drift from summing h (which would leave a sliver
+    // before the next breakpoint after 1e5 steps)
+    const double t1 = landing ? t_break : h == anchor_h ? anchor + static_cast<double>(anchor_k + 1) * h : t + h;
+    // at a function breakpoint or the record's end the step ends on the load's left limit (F6)
+    const bool one_sided = landing && std::binary_search(bp.times.begin(), bp.times.end(), t_break);
+    const VectorXd fext_1 = dyn.external(one_sided ? std::nextafter(t1, -INFINITY) : t1);
+    int it = 0;
+    if (!dyn.step(cur, trial, h, fint_n, fext_n, fext_1, it)) {
       ++a.stats().cuts;
-      dt *= 0.5;
-      if (++cuts > 10) break;
-      spdlog::warn("fem dynamic  t {:.6g}: Newton failed, step cut to {:.3g} s", t, dt);
+      if (!ctl.newton_failed(h)) {
+        ok = false;
+        message = fmt::format(
+            "Newton did not converge at t = {:.6g} s, step {} (dt {:.6g} s): the step fell below the floor "
+            "{:.6g} s (cap {:.6g} s / 2^{}) after {} cuts in a row ({} in the run): {}",
+            t, n_steps + 1, h, ctl.floor(), ctl.cap(), StepMemory::kFloorHalvings, ctl.cuts_in_a_row(),
+            ctl.newton_cuts(), a.last_failure());
+        break;
+      }
+      spdlog::warn("fem dynamic  t {:.6g} s: Newton failed with dt {:.6g} s ({}), step cut to {:.6g} s (kept)", t, h,
+                   a.last_failure(), ctl.step());
+      continue;
     }
-    if (!conv) {
+    double rho = 0;
+    if (rule.adaptive) {  // (F6)
+      const Amplitude d = Dynamics::largest(trial.s), e = dyn.local_error(cur, trial, h);
+      const double U = std::max({D_run.u, d.u, D_static.u});
+      const double Th = std::max({D_run.theta, d.theta, D_static.theta, U / std::max(model_size, 1e-300)});
+      const double eta = std::max(e.u == 0 ? 0.0 : e.u / std::max(U, 1e-300),
+                                  e.theta == 0 ? 0.0 : e.theta / std::max(Th, 1e-300));
+      rho = eta / (rule.tolerance * (h / T));
+    }
+    const StepController::Verdict verdict = ctl.converged(h, rho, it);
+    if (verdict == StepController::Verdict::floor) {
       ok = false;
-      message = fmt::format("Newton did not converge at t = {:.6g} s, step {} (dt cut to {:.3g} s) after 10 step cuts: {}",
-                            t, n_steps, dt, a.last_failure());
+      message = fmt::format(
+          "the local error estimate (F6) needs a step below the floor {:.6g} s at t = {:.6g} s, step {} (dt {:.6g} "
+          "s, error ratio {:.3g}); raise analysis.fem.time_tolerance (now {:.3g}) or give analysis.fem.dt",
+          ctl.floor(), t, n_steps + 1, h, rho, rule.tolerance);
       break;
     }
+    if (verdict == StepController::Verdict::rejected) continue;
     a.timer().enter("commit (state copy, loads)");
+    std::swap(prev, cur);
     cur = trial;
-    t += dt;
+    const double t_prev = t;
+    if (landing) {
+      anchor = t1;
+      anchor_h = 0;
+    } else if (h == anchor_h) {
+      ++anchor_k;
+    } else {
+      anchor = t_prev;
+      anchor_h = h;
+      anchor_k = 1;
+    }
+    t = t1;
     ++n_steps;
     ++a.stats().steps;
-    const bool output_due = t >= next_out - eps;
-    fext_n = dyn.external(t);
+    if (rule.adaptive) {
+      const Amplitude d = Dynamics::largest(cur.s);
+      D_run = {std::max(D_run.u, d.u), std::max(D_run.theta, d.theta)};
+    }
+    if (one_sided) {
+      fext_n = dyn.external_right(t1, bp.sample_dt > 0 ? bp.sample_end : INFINITY, merge);
+      const VectorXd df = fext_n - fext_1;
+      if (df.norm() > kJumpThreshold * std::max(fext_n.norm(), fext_1.norm())) dyn.apply_load_jump(cur, df);
+    } else {
+      fext_n = fext_1;
+    }
     for (const auto& u : cur.s.u) max_disp = std::max(max_disp, u.norm());
     a.timer().leave("commit (state copy, loads)");
-    double strain = 0;
-    a.internal_force(cur.s, fint_n, dyn.tangent_damping(), output_due && energy ? &strain : nullptr);
+    a.internal_force(cur.s, fint_n, dyn.tangent_damping());
     dyn.refresh_tangent_damping();
-    if (output_due) {
-      output(t, strain);
-      if (vtk && t >= next_vtk - eps) {
-        a.write_vtk(*vtk, t, cur.s);
-        next_vtk += m.output.vtk_interval;
-      }
-      next_out += out_dt;
-    }
+    write_outputs(t_prev, t, h);
   }
-  s["dynamic"] = {{"integrator", m.analysis.fem.integrator == model::FemSettings::Integrator::hht ? "hht" : "newmark"},
-                  {"hht_alpha", m.analysis.fem.integrator == model::FemSettings::Integrator::hht ? m.analysis.fem.hht_alpha : 0.0},
+  const bool hht = m.analysis.fem.integrator == model::FemSettings::Integrator::hht;
+  s["dynamic"] = {{"integrator", hht ? "hht" : "newmark"},
+                  {"hht_alpha", hht ? m.analysis.fem.hht_alpha : 0.0},
                   {"newmark_beta", dyn.beta()},
                   {"newmark_gamma", dyn.gamma()},
-                  {"dt_s", dt0},
+                  {"dt_s", ctl.largest_step()},
+                  {"dt_min_s", ctl.smallest_step()},
+                  {"dt_max_s", ctl.largest_step()},
+                  {"dt_rule", rule.adaptive ? "adaptive" : "fixed"},
+                  {"dt_rule_text", ctl.describe()},
+                  {"dt_cap_s", ctl.cap()},
+                  {"dt_floor_s", ctl.floor()},
+                  {"time_tolerance", rule.adaptive ? json(rule.tolerance) : json(nullptr)},
+                  {"response_scale_static", {{"displacement_m", D_static.u}, {"rotation_rad", D_static.theta}}},
                   {"steps", n_steps},
+                  {"rejected_steps", ctl.rejected()},
+                  {"newton_cuts", ctl.newton_cuts()},
                   {"t_end_s", t},
                   {"max_displacement_m", max_disp},
+                  {"output_interval_s", hist_out.interval},
+                  {"history_rows", k_hist},
+                  {"output_sampling", "at k * output_interval, cubic Hermite between step ends (F6; rotations: "
+                                      "R_n exp(theta(s)), theta the Hermite of the body rotation vector)"},
                   {"rayleigh_alpha", dyn.rayleigh_alpha()},
                   {"rayleigh_beta", dyn.rayleigh_beta()},
                   {"damping_matrix", m.analysis.fem.damping_matrix == model::FemSettings::DampingMatrix::tangent
@@ -399,6 +626,8 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
                   {"base_excitation", m.ground_motion ? "relative formulation, F = -M r a_g" : "none"},
                   {"newton", "factorisation of the effective tangent kept (across steps at equal dt) while each "
                              "iteration reduces the residual by 0.2, else refactorised"}};
+  spdlog::info("fem dynamic  {} steps, dt {:.6g} .. {:.6g} s, {} rejected, {} Newton cuts", n_steps,
+               ctl.smallest_step(), ctl.largest_step(), ctl.rejected(), ctl.newton_cuts());
   s["status"] = ok ? "ok" : "failed";
   s["message"] = message;
   return s;

@@ -716,8 +716,8 @@ class Builder {
   }
 
   void fem_settings(const json& o, const std::string& p, FemSettings& s) {
-    if (!c_.object(o, p, {"integrator", "hht_alpha", "dt", "newton_tolerance", "max_iterations", "load_steps",
-                          "nonlinear_solver", "path_following", "arc_length", "damping_matrix"}))
+    if (!c_.object(o, p, {"integrator", "hht_alpha", "dt", "time_tolerance", "newton_tolerance", "max_iterations",
+                          "load_steps", "nonlinear_solver", "path_following", "arc_length", "damping_matrix"}))
       return;
     if (const auto v = c_.choice(o, p, "integrator", {"newmark", "hht"}, false))
       s.integrator = *v == 0 ? FemSettings::Integrator::newmark : FemSettings::Integrator::hht;
@@ -725,6 +725,8 @@ class Builder {
       s.hht_alpha = *v;
     bool ok = true;
     s.dt = time_or_auto(o, p, "dt", false, ok);
+    if (const auto v = c_.number(o, p, "time_tolerance", Quantity::dimensionless, Range::positive(), false))
+      s.time_tolerance = *v;
     if (const auto v = c_.number(o, p, "newton_tolerance", Quantity::dimensionless, Range::positive(), false))
       s.newton_tolerance = *v;
     if (const auto v = c_.integer(o, p, "max_iterations", 1, false)) s.max_iterations = static_cast<int>(*v);

@@ -40,7 +40,7 @@ json run_summary(const std::string& name, const std::string& solver, const std::
   const fs::path dir = scratch_dir("paper_" + name);
   const ProgramResult r = run_memdem("-q " + solver + " '" + (kModels / model).string() + "' -o out " + args, dir);
   EXPECT_EQ(r.status, 0) << r.err;
-  return read_json(dir / "out" / (solver == "modal" ? "fem" : solver) / "summary.json");
+  return read_json(dir / "out" / solver / "summary.json");  // modal writes out/modal/
 }
 
 /// Column `column` of history.csv of a finished run.

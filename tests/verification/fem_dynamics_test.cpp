@@ -18,14 +18,14 @@ using fem_test::column;
 
 constexpr double kL = 1.0, kE = 1e7, kRho = 100.0, kA = 1e-2, kI = 1e-5;  // slender: r/L = 0.03
 constexpr double kBeta1 = 1.875104069;
-double omega1() { return kBeta1 * kBeta1 * std::sqrt(kE * kI / (kRho * kA * std::pow(kL, 4))); }
+double omega1(double I = kI) { return kBeta1 * kBeta1 * std::sqrt(kE * I / (kRho * kA * std::pow(kL, 4))); }
 
 nlohmann::json cantilever(int n_el, const char* mass, nlohmann::json function, double P, double duration,
-                          double dt, nlohmann::json damping = {{"type", "none"}}) {
+                          double dt, nlohmann::json damping = {{"type", "none"}}, double I = kI) {
   return {{"schema", "memdem-model/1"},
           {"name", "cantilever_dyn"},
           {"materials", {{{"id", "m"}, {"E", kE}, {"nu", 0.3}, {"density", kRho}}}},
-          {"sections", {{{"id", "s"}, {"shape", "general"}, {"A", kA}, {"Iy", kI}, {"Iz", kI}, {"J", 2 * kI},
+          {"sections", {{{"id", "s"}, {"shape", "general"}, {"A", kA}, {"Iy", I}, {"Iz", I}, {"J", 2 * I},
                          {"shear_factor", 1.0}}}},
           {"nodes", {{{"id", "A"}, {"xyz", {0, 0, 0}}}, {{"id", "B"}, {"xyz", {kL, 0, 0}}}}},
           {"members", {{{"id", "b"}, {"nodes", {"A", "B"}}, {"section", "s"}, {"material", "m"}}}},
@@ -72,11 +72,17 @@ constexpr double kDecayTol = 2e-2;
 }  // namespace
 
 TEST(FemDynamics, SuddenlyLoadedCantileverMatchesModalSuperposition) {
-  const double T1 = 2 * M_PI / omega1();
-  const double P = 1e-3;  // delta_st = P L^3 / (3 EI) = 3.3e-6 m: linear
-  const double delta = P * std::pow(kL, 3) / (3 * kE * kI);
+  // Lumped mass (the consistent matrix is refused for dynamics, issue 13, 1.3) carries the slice's rotary
+  // inertia (D2): against the Euler-Bernoulli table it lengthens T1 by ~ (beta1 r / L)^2, 0.35 % at r/L = 0.03.
+  // r/L = 0.003 (I = 1e-7) makes that 4e-5; 64 elements keep the lumped mass error of T1 near 1e-4.
+  constexpr double kSlenderI = 1e-7;
+  const double T1 = 2 * M_PI / omega1(kSlenderI);
+  // delta_st = P L^3 / (3 EI) = 1e-3 L: linear to ~1e-6, and the load far above the rounding of the axial
+  // forces (EA eps, EA / EI = 1e5 here)
+  const double P = 3 * kE * kSlenderI * 1e-3 / std::pow(kL, 3);
+  const double delta = P * std::pow(kL, 3) / (3 * kE * kSlenderI);
   const nlohmann::json f = {{"id", "f"}, {"type", "step"}};
-  const auto dir = run_to(cantilever(16, "consistent", f, P, 2.2 * T1, T1 / 200), "sudden");
+  const auto dir = run_to(cantilever(64, "lumped", f, P, 2.2 * T1, T1 / 200, {{"type", "none"}}, kSlenderI), "sudden");
   const auto t = column(dir / "history.csv", "time_s"), u = column(dir / "history.csv", "tip.uy_m");
   ASSERT_GT(t.size(), 400u);
   // peak of the first cycle (t/T1 in 0.3 .. 0.8)
@@ -91,7 +97,7 @@ TEST(FemDynamics, SuddenlyLoadedCantileverMatchesModalSuperposition) {
     EXPECT_NEAR(u[i] / delta, table[k], kPeakTol * 1.96581) << "t/T1 = " << t[i] / T1;
   }
   // period from a three-mode least-squares fit (golden-section search on omega)
-  double a = 0.97 * omega1(), b = 1.03 * omega1();
+  double a = 0.97 * omega1(kSlenderI), b = 1.03 * omega1(kSlenderI);
   std::vector<double> un(u.size());
   for (std::size_t i = 0; i < u.size(); ++i) un[i] = u[i] / delta;
   for (int it = 0; it < 80; ++it) {
@@ -130,7 +136,7 @@ TEST(FemDynamics, RayleighDampingDecaysAtTheGivenRatioAtOmega0) {
   // slow ramp to the static load, released at 3 T1: free decay dominated by mode 1
   const nlohmann::json f = {{"id", "f"}, {"type", "ramp"}, {"t_ramp", 2.0 * T1}, {"t_end", 3.0 * T1}};
   const nlohmann::json damping = {{"type", "rayleigh"}, {"xi", xi}, {"omega0", w1}};
-  const auto dir = run_to(cantilever(8, "consistent", f, P, 12 * T1, T1 / 200, damping), "rayleigh");
+  const auto dir = run_to(cantilever(8, "lumped", f, P, 12 * T1, T1 / 200, damping), "rayleigh");
   const auto t = column(dir / "history.csv", "time_s"), u = column(dir / "history.csv", "tip.uy_m");
   // positive peaks after the release
   std::vector<double> peaks;

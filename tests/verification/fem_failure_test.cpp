@@ -93,3 +93,91 @@ TEST(FemFailureProgram, BadInputExitsTwoNamingThePath) {
   EXPECT_NE(out.find("max_iterations"), std::string::npos) << out;
   EXPECT_NE(out.find("materials[0].E"), std::string::npos) << out;
 }
+
+TEST(FemFailure, HopelessDynamicStepStopsAtTheFloorInBoundedWork) {
+  // Guards issue 13, 2.3: a step that can never converge (a tolerance below round-off) is halved down to the
+  // floor (cap / 2^12) and the run stops there, with the time, the step, the floor and the number of cuts in
+  // the message, after 12 + 1 attempts of max_iterations (1) each. 475f249 gave up after 10 cuts, above
+  // the floor, without naming it.
+  nlohmann::json doc = fem_test::shallow_arch_load_control(0.2, 1, 1);
+  doc["functions"] = {{{"id", "f"}, {"type", "step"}}};
+  doc["loads"][0]["function"] = "f";
+  doc["analysis"] = {{"type", "dynamic"}, {"duration", 1.0}, {"dt", 0.1}, {"output_interval", 0.1},
+                     {"fem", {{"max_iterations", 1}, {"newton_tolerance", 1e-30}}}};
+  const auto dir = std::filesystem::temp_directory_path() / "memdem_fem_hopeless_dynamic";
+  std::filesystem::remove_all(dir);
+  std::string msg;
+  try {
+    memdem::fem_ref::run(fem_test::build(doc), {dir});
+  } catch (const memdem::NumericalError& e) {
+    msg = e.what();
+  }
+  for (const char* part : {"t = 0 s", "floor", "cuts in a row", "dt ", "relative residual"})
+    EXPECT_NE(msg.find(part), std::string::npos) << part << " in: " << msg;
+  std::ifstream in(dir / "fem" / "summary.json");
+  ASSERT_TRUE(in.good());
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_EQ(s["newton"]["cuts"].get<int>(), 13);  // 0.1 s halved 13 times: below 0.1 / 2^12
+  EXPECT_LE(s["newton"]["iterations_total"].get<int>(), 13);
+}
+
+TEST(FemFailure, ArcLengthFailureNamesTheStepLoadFactorAndArcLength) {
+  // Guards issue 13, 2.1: on 475f249 a failed arc-length run said "Newton did not converge after repeated
+  // step cuts: " and nothing more.
+  nlohmann::json doc = fem_test::stiff_axial_cantilever("arc_length");
+  doc["analysis"]["fem"]["max_iterations"] = 1;
+  doc["analysis"]["fem"]["newton_tolerance"] = 1e-14;
+  const std::string msg = numerical_error_of(doc);
+  for (const char* part : {"arc-length", "load factor", "arc length", "floor", "relative residual", "vertex"})
+    EXPECT_NE(msg.find(part), std::string::npos) << part << " in: " << msg;
+}
+
+TEST(FemInput, ConsistentMassIsRefusedForDynamicAnalysesAndKeptForModal) {
+  // Guards issue 13, 1.3: the consistent matrix on (a, R A) is a small-rotation form; on 475f249 a dynamic run
+  // used it silently (the 45-degree bend's tip history then sits far from lumped mass and the DEM).
+  nlohmann::json doc = fem_test::bend45(8, {1}, 1);
+  doc["discretization"]["fem"]["mass"] = "consistent";
+  doc["functions"] = {{{"id", "f"}, {"type", "step"}}};
+  doc["loads"][0]["function"] = "f";
+  doc["analysis"] = {{"type", "dynamic"}, {"duration", 0.01}, {"dt", "auto"}};
+  const auto dir = std::filesystem::temp_directory_path() / "memdem_fem_consistent_dynamic";
+  std::filesystem::remove_all(dir);
+  const auto m = fem_test::build(doc);
+  try {
+    memdem::fem_ref::run(m, {dir});
+    ADD_FAILURE() << "no InputError";
+  } catch (const memdem::InputError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("discretization.fem.mass"), std::string::npos) << w;
+    EXPECT_NE(w.find("consistent"), std::string::npos) << w;
+    EXPECT_NE(w.find("modal"), std::string::npos) << w;  // says where it is still right
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "fem"));  // nothing written
+  // the modal analysis of the same model keeps the consistent matrix (exact at the reference state)
+  const nlohmann::json md = memdem::fem_ref::modal(m, 2, {});
+  EXPECT_EQ(md["modal"]["mass_matrix"], "consistent");
+}
+
+TEST(FemInput, KinsolWithArcLengthIsBadInput) {
+  // Guards issue 13, 2.1: KINSOL cannot solve the arc-length constraint; on 475f249 the combination ran the
+  // built-in Newton for the path and KINSOL for the last correction, without saying so.
+  nlohmann::json doc = fem_test::stiff_axial_cantilever("arc_length");
+  doc["analysis"]["fem"]["nonlinear_solver"] = "kinsol";
+  try {
+    memdem::fem_ref::run(fem_test::build(doc), {});
+    ADD_FAILURE() << "no InputError";
+  } catch (const memdem::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("analysis.fem.nonlinear_solver"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FemFailureProgram, ConsistentMassInADynamicRunExitsTwo) {
+  if (!have_program()) GTEST_SKIP() << MEMDEM_EXE << " not built";
+  nlohmann::json doc = fem_test::bend45(8, {1}, 1);
+  doc["discretization"]["fem"]["mass"] = "consistent";
+  doc["analysis"] = {{"type", "dynamic"}, {"duration", 0.01}, {"dt", "auto"}};
+  std::string out;
+  EXPECT_EQ(run_program(doc, "consistent", out), 2) << out;
+  EXPECT_NE(out.find("discretization.fem.mass"), std::string::npos) << out;
+}

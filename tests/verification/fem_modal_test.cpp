@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <vector>
 
 #include "fem_ref/fem.h"
@@ -99,4 +101,34 @@ TEST(FemModal, MasslessFreeRotationIsRefusedWithAClearError) {
   doc["masses"] = nlohmann::json::array();
   for (int i = 1; i <= 4; ++i) doc["masses"].push_back({{"node", i}, {"mass", 10.0}});
   EXPECT_THROW(freqs(doc, 3), memdem::NumericalError);
+}
+
+TEST(FemModal, ModalWritesItsOwnSummaryBesideARun) {
+  // Guards issue 13, 3 ("modal writes its own summary file"): on 475f249 `memdem modal MODEL -o OUT`
+  // replaced OUT/fem/summary.json of a dynamic run in the same folder by a modal summary.
+  nlohmann::json doc = fem_test::bend45(4, {1}, 1);
+  doc["functions"] = {{{"id", "f"}, {"type", "step"}}};
+  doc["loads"][0]["function"] = "f";
+  doc["analysis"] = {{"type", "dynamic"}, {"duration", 0.002}, {"dt", "auto"}, {"output_interval", 0.001}};
+  const auto out = std::filesystem::temp_directory_path() / "memdem_fem_modal_beside_run";
+  std::filesystem::remove_all(out);
+  const auto m = fem_test::build(doc);
+  memdem::fem_ref::run(m, {out});
+  memdem::fem_ref::modal(m, 3, {out});
+  auto read = [](const std::filesystem::path& p) {
+    std::ifstream in(p);
+    return in.good() ? nlohmann::json::parse(in) : nlohmann::json();
+  };
+  const nlohmann::json run_summary = read(out / "fem" / "summary.json"), modal = read(out / "modal" / "summary.json");
+  EXPECT_EQ(run_summary.value("analysis", ""), "dynamic");  // the run's summary is untouched
+  EXPECT_TRUE(run_summary.contains("dynamic"));
+  EXPECT_EQ(modal.value("analysis", ""), "modal");
+  ASSERT_TRUE(modal.contains("modal"));
+  EXPECT_EQ(modal["modal"]["frequencies_hz"].size(), 3u);
+  // a model whose analysis is modal still writes fem/summary.json through run()
+  doc["analysis"] = {{"type", "modal"}, {"n_modes", 2}};
+  const auto out2 = out / "modal_model";
+  memdem::fem_ref::run(fem_test::build(doc), {out2});
+  EXPECT_EQ(read(out2 / "fem" / "summary.json").value("analysis", ""), "modal");
+  EXPECT_FALSE(std::filesystem::exists(out2 / "modal"));
 }

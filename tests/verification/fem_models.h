@@ -107,6 +107,25 @@ inline json shallow_arch_load_control(double load_factor, int load_steps, int ma
                                  {"newton_tolerance", 1e-10}}}}},
           {"discretization", {{"beam_theory", "euler_bernoulli"}, {"fem", {{"elements_per_member", 1}}}}}};
 }
+/// The stiff-axial cantilever of issue 13, 2.1: L = 1 m, general section with EI = 1 N m^2 and EA = 1e6 N
+/// (E = 1e6 Pa, A = 1 m^2, I = 1e-6 m^4), ten Euler-Bernoulli elements, a dead tip load of 3 N in -z (tip
+/// rotation ~ 1 rad), 20 load steps of either path following.
+inline json stiff_axial_cantilever(const char* path_following) {
+  return {{"schema", "memdem-model/1"},
+          {"name", "stiff_axial"},
+          {"materials", {{{"id", "m"}, {"E", 1e6}, {"G", 5e5}, {"density", 1.0}}}},
+          {"sections", {{{"id", "s"}, {"shape", "general"}, {"A", 1.0}, {"Iy", 1e-6}, {"Iz", 1e-6}, {"J", 2e-6},
+                         {"shear_factor", 1.2}}}},
+          {"nodes", {{{"id", "A"}, {"xyz", {0, 0, 0}}}, {{"id", "B"}, {"xyz", {1, 0, 0}}}}},
+          {"members", {{{"id", "b"}, {"nodes", {"A", "B"}}, {"section", "s"}, {"material", "m"}}}},
+          {"supports", {{{"node", "A"}, {"dofs", "fixed"}}}},
+          {"loads", {{{"node", "B"}, {"force", {0, 0, -3}}}}},
+          {"stations", {{{"name", "tip"}, {"node", "B"}}}},
+          {"analysis", {{"type", "static"}, {"load_factors", {1.0}},
+                        {"fem", {{"path_following", path_following}, {"load_steps", 20}}}}},
+          {"discretization", {{"beam_theory", "euler_bernoulli"}, {"fem", {{"elements_per_member", 10}}}}}};
+}
+
 inline double shallow_arch_load(double w) {
   const double a = 1, h = 0.1, L0 = std::hypot(a, h), l = std::hypot(a, h - w);
   return 2 * (L0 - l) / L0 * (h - w) / l;

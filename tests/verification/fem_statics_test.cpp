@@ -151,3 +151,39 @@ TEST(FemStatics, KinsolGivesTheSameBendAsNewton) {
               tip_position(b, 1).x(), tip_position(b, 1).y(), tip_position(b, 1).z(),
               b["newton"]["iterations_total"].get<int>(), a["newton"]["iterations_total"].get<int>());
 }
+
+TEST(FemStatics, ArcLengthConvergesOnAStiffAxialCantileverAsLoadControlDoes) {
+  // Guards issue 13, 2.1: with EA / EI = 1e6 the corotational forces carry EA eps ~ 1e-10 of rounding, at
+  // the default newton_tolerance 1e-9 relative to a 3 N load. arc_length() lacked load control's round-off
+  // floor: on 475f249 the residual stalled, every step was halved 12 times and the run failed with an empty
+  // message. Now both path followings reach the same tip.
+  const nlohmann::json arc = run(fem_test::stiff_axial_cantilever("arc_length"));
+  const nlohmann::json load = run(fem_test::stiff_axial_cantilever("load"));
+  ASSERT_EQ(arc["status"], "ok") << arc["message"];
+  ASSERT_EQ(load["status"], "ok") << load["message"];
+  const Vector3d xa = tip_position(arc, 0), xl = tip_position(load, 0);
+  // both solve the same equilibrium to the Newton tolerance (1e-9 relative), the tip moves ~0.4 m
+  constexpr double kSameEquilibriumTol = 1e-7;
+  EXPECT_LT((xa - xl).norm(), kSameEquilibriumTol) << xa.transpose() << " vs " << xl.transpose();
+  EXPECT_LT(xl.z(), -0.5);  // a large deflection (the linear one would be 1 m)
+  EXPECT_GT(arc["static_path"].size(), 3u);
+  std::printf("stiff-axial cantilever: arc-length tip (%.9f, %.9f, %.9f) in %d steps, load control %.3e away\n",
+              xa.x(), xa.y(), xa.z(), arc["newton"]["steps"].get<int>(), (xa - xl).norm());
+}
+
+TEST(FemStatics, LoadControlGrowsTheIncrementBackAfterACut) {
+  // Guards issue 13, 2.3 (statics): rolling a cantilever up twice in one load step with 4 Newton iterations
+  // allowed needs the increment cut to 1/512 at first. 475f249 kept the smallest increment for the rest of
+  // the level (512 steps, 2084 iterations, measured); it now doubles back after easy steps.
+  nlohmann::json doc = fem_test::rollup(20, 2.0, 1);
+  doc["analysis"]["fem"]["max_iterations"] = 4;
+  const nlohmann::json s = run(doc);
+  ASSERT_EQ(s["status"], "ok") << s["message"];
+  const int steps = s["newton"]["steps"].get<int>();
+  EXPECT_GT(s["newton"]["cuts"].get<int>(), 0);  // the case does need cuts
+  EXPECT_LT(steps, 512 / 2) << "steps " << steps;
+  // two full turns: the tip is back at the clamp (20-sided polygon closes exactly)
+  EXPECT_LT(tip_position(s, 0).norm(), kStepIndependenceTol * 10);
+  std::printf("roll-up in one load step: %d steps, %d cuts, %d iterations\n", steps, s["newton"]["cuts"].get<int>(),
+              s["newton"]["iterations_total"].get<int>());
+}

@@ -46,22 +46,35 @@ struct DisplacementControl {
 };
 
 struct RunOptions {
-  std::filesystem::path out_dir;  ///< outputs go to <out_dir>/fem/
+  std::filesystem::path out_dir;  ///< outputs go to <out_dir>/fem/ (run) or <out_dir>/modal/ (modal)
   EigenSolver eigen_solver = EigenSolver::automatic;
   /// Static analyses: prescribe a displacement instead of load factors (the model's load_factors are then
   /// ignored; the summary's levels carry the prescribed value and the load factor found).
   std::optional<DisplacementControl> displacement_control;
   /// Per-phase wall times (assembly, factorisation, solves, ...) into the summary's "profile" block and the
-  /// log (deal.II TimerOutput).
+  /// log (PhaseTimer).
   bool profile = true;
 };
 
+/// Most history rows and VTK snapshots a dynamic run writes (duration / interval + 1): a bound that turns a
+/// tiny interval into bad input instead of a run that never ends.
+constexpr double kMaxHistoryRows = 1e7;
+constexpr double kMaxVtkSnapshots = 1e5;
+
+/// The FEM's own checks of a valid model, for the analysis the model asks for; throws InputError (exit 2)
+/// naming every problem: "consistent" mass in a dynamic analysis (a small-rotation form, F4), KINSOL with
+/// arc-length path following, a history or VTK interval giving more than kMaxHistoryRows / kMaxVtkSnapshots
+/// outputs. run() calls it before anything is written.
+void check_input(const model::Model& model);
+
 /// Runs the analysis the model asks for (static, dynamic or modal); writes <out_dir>/fem/summary.json,
-/// history.csv and VTU output; returns the summary. Throws NumericalError (exit 3) when Newton fails for good.
+/// history.csv and VTU output; returns the summary. Throws InputError (exit 2, nothing written) for what
+/// check_input() refuses, NumericalError (exit 3) when Newton fails for good.
 nlohmann::json run(const model::Model& model, const RunOptions& options);
 
-/// Modal analysis at the undeformed state: the first n_modes frequencies, periods, participation factors and
-/// effective masses (summary "modal" block); writes <out_dir>/fem/summary.json when out_dir is not empty.
+/// Modal analysis at the undeformed state, whatever analysis the model asks for: the first n_modes
+/// frequencies, periods, participation factors and effective masses (summary "modal" block); writes its own
+/// <out_dir>/modal/summary.json when out_dir is not empty (never over a run's <out_dir>/fem/summary.json).
 nlohmann::json modal(const model::Model& model, int n_modes, const RunOptions& options);
 
 }  // namespace memdem::fem_ref

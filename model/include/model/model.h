@@ -119,6 +119,7 @@ struct FemSettings {
   enum class Integrator { newmark, hht } integrator = Integrator::newmark;
   double hht_alpha = 0;
   std::optional<double> dt;  ///< [s]; empty: the analysis dt
+  double time_tolerance = 1e-3;  ///< dynamics, automatic step: accumulated relative error (fem_ref F6)
   double newton_tolerance = 1e-9;
   int max_iterations = 30;
   int load_steps = 1;
