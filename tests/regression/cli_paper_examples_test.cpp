@@ -5,8 +5,9 @@
 // How to regenerate the golden values: run `scripts/reproduce.sh` (or the parts bend45, dome, frame), which
 // writes results/reproduce/golden.txt with every number below (same model files, same --set overrides), and
 // copy the changed values here; explain in the commit message why they moved. The shortened-run values (the
-// frame over kFrameShortDuration, the dome at two load levels) are the first rows of the corresponding
-// reproduce runs, printed by this test on failure.
+// frame's DEM over kFrameDemShortDuration, the dome at two load levels) are the first rows of the
+// corresponding reproduce runs, printed by this test on failure; the frame's short FEM run is a run of its own
+// (its automatic step depends on the duration, see there).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -132,11 +133,14 @@ TEST(PaperExamples, FrameModalFrequenciesMatchGoldenAndPaper) {
 }
 
 // ---- six-storey frame: shortened El Centro run (FEM 1 element per member) ------------------------------------
-// Peak |ux| of the top corner over the first kFrameShortDuration s (history every 0.01 s), from the history of
-// results/reproduce/frame6/fem_e1 (same model, same dt; the peak over the first 0.5 s of that 12 s history;
-// Rayleigh stiffness damping with the tangent, the model file's analysis.fem.damping_matrix).
+// Peak |ux| of the top corner of a run of kFrameShortDuration s (history every 0.01 s; Rayleigh stiffness
+// damping with the tangent, the model file's analysis.fem.damping_matrix). The automatic FEM step bounds the
+// error summed over the run (doc/theory.md F6), so it depends on the duration: the value is that of the short
+// run itself, `memdem fem data/models/frame6_elcentro.json --set analysis.duration=0.5` (209 steps of 1.25 to
+// 2.5 ms), not the first 0.5 s of results/reproduce/frame6/fem_e1 (0.01352067 m; a fixed step of 0.625 ms
+// gives 0.01352060 m). It was 0.0135103503 m while the step was the output interval (0.01 s).
 constexpr double kFrameShortDuration = 0.5;
-constexpr double kFrameFemShortPeakM = 0.0135103503;
+constexpr double kFrameFemShortPeakM = 0.01351996094;
 // Implicit Newmark with Newton to ~1e-10: 1e-6 relative covers round-off and the Newton stopping point.
 constexpr double kFrameShortRelTol = 1e-6;
 

@@ -97,12 +97,12 @@ TEST(FemTimeStep, AutomaticStepFollowsTheExactPulseResponseOfATipMassCantilever)
   const double err = max_difference_over_peak(u, exact);
   EXPECT_LT(err, kAutoStepTol);
   const auto& d = summary["dynamic"];
-  EXPECT_EQ(d["dt_rule"], "adaptive");
-  EXPECT_LT(d["dt_max_s"].get<double>(), T1 / 20);  // finer than the output interval
+  EXPECT_EQ(d.value("dt_rule", ""), "adaptive");
+  EXPECT_LT(d.value("dt_max_s", INFINITY), T1 / 20);  // finer than the output interval
   std::printf("tip-mass pulse: T1 %.6g s, automatic step %.4g .. %.4g s (%ld steps, %ld rejected), max error / "
               "peak %.3e\n",
-              T1, d["dt_min_s"].get<double>(), d["dt_max_s"].get<double>(), d["steps"].get<long>(),
-              d["rejected_steps"].get<long>(), err);
+              T1, d.value("dt_min_s", NAN), d.value("dt_max_s", NAN), d.value("steps", 0L),
+              d.value("rejected_steps", 0L), err);
 }
 
 TEST(FemTimeStep, OutputIntervalChangesNeitherTheStepsNorTheStatesAtCommonTimes) {
@@ -122,8 +122,8 @@ TEST(FemTimeStep, OutputIntervalChangesNeitherTheStepsNorTheStatesAtCommonTimes)
     dir[k] = run_to(m, "frame_out" + std::to_string(k), &s[k]);
   }
   EXPECT_EQ(s[0]["dynamic"]["steps"], s[1]["dynamic"]["steps"]);
-  EXPECT_EQ(s[0]["dynamic"]["dt_min_s"], s[1]["dynamic"]["dt_min_s"]);
-  EXPECT_EQ(s[0]["dynamic"]["dt_max_s"], s[1]["dynamic"]["dt_max_s"]);
+  EXPECT_EQ(s[0]["dynamic"].value("dt_min_s", 0.0), s[1]["dynamic"].value("dt_min_s", -1.0));
+  EXPECT_EQ(s[0]["dynamic"].value("dt_max_s", 0.0), s[1]["dynamic"].value("dt_max_s", -1.0));
   const auto t0 = column(dir[0] / "history.csv", "time_s"), t1 = column(dir[1] / "history.csv", "time_s");
   ASSERT_EQ(t0.size(), 201u);
   ASSERT_EQ(t1.size(), 21u);
@@ -141,17 +141,17 @@ TEST(FemTimeStep, OutputIntervalChangesNeitherTheStepsNorTheStatesAtCommonTimes)
   EXPECT_GE(common, 15);  // k * 0.01 and k' * 0.1 are the same double for most common times
 
   // the automatic step is within kAutoStepTol of a fixed step four times finer than its largest step
-  m.analysis.fem.dt = s[0]["dynamic"]["dt_max_s"].get<double>() / 4;
+  m.analysis.fem.dt = s[0]["dynamic"].value("dt_max_s", interval[0]) / 4;
   m.analysis.output_interval = interval[0];
   json sf;
   const auto fine = run_to(m, "frame_fine", &sf);
-  EXPECT_EQ(sf["dynamic"]["dt_rule"], "fixed");
+  EXPECT_EQ(sf["dynamic"].value("dt_rule", ""), "fixed");
   for (const char* c : {"top_corner.ux_m", "top_corner.ry_rad"}) {
     const double e = max_difference_over_peak(column(dir[0] / "history.csv", c), column(fine / "history.csv", c));
     EXPECT_LT(e, kAutoStepTol) << c;
     std::printf("frame 2 s, %s: automatic (%ld steps, dt %.3g .. %.3g s) vs dt / 4: max difference / peak %.3e\n", c,
-                s[0]["dynamic"]["steps"].get<long>(), s[0]["dynamic"]["dt_min_s"].get<double>(),
-                s[0]["dynamic"]["dt_max_s"].get<double>(), e);
+                s[0]["dynamic"].value("steps", 0L), s[0]["dynamic"].value("dt_min_s", NAN),
+                s[0]["dynamic"].value("dt_max_s", NAN), e);
   }
 }
 
@@ -208,11 +208,11 @@ TEST(FemTimeStep, NewtonCutIsKeptAndTheStepGrowsBack) {
   const auto dir = run_to(fem_test::build(doc), "cut_kept", &s);
   const long steps = s["dynamic"]["steps"].get<long>(), cuts = s["newton"]["cuts"].get<long>();
   EXPECT_EQ(s["status"], "ok");
-  EXPECT_EQ(s["dynamic"]["newton_cuts"].get<long>(), cuts);
+  EXPECT_EQ(s["dynamic"].value("newton_cuts", -1L), cuts);
   // a cut per 4 steps at most (measured 270 for 2146 steps; the step doubles after 3 to 64 easy steps)
   EXPECT_LT(cuts, steps / 4) << "cuts " << cuts << ", steps " << steps;
-  EXPECT_LT(s["dynamic"]["dt_max_s"].get<double>(), T1 / 5);  // the full step never converged
+  EXPECT_LT(s["dynamic"].value("dt_max_s", INFINITY), T1 / 5);  // the full step never converged
   std::printf("kept cut: %ld steps, %ld cuts, %ld Newton iterations, step %.3g .. %.3g s\n", steps, cuts,
-              s["newton"]["iterations_total"].get<long>(), s["dynamic"]["dt_min_s"].get<double>(),
-              s["dynamic"]["dt_max_s"].get<double>());
+              s["newton"]["iterations_total"].get<long>(), s["dynamic"].value("dt_min_s", NAN),
+              s["dynamic"].value("dt_max_s", NAN));
 }
