@@ -171,10 +171,8 @@ class Dynamics {
   }
 
   /// The state at t_n + s h (s in [0, 1]) between the committed step ends a (t_n) and b (t_n + h) (F6): cubic
-  /// Hermite in u from (u, v) at both ends; rotations R_n exp(theta(s)) with theta the cubic Hermite of the
-  /// body rotation vector, theta(0) = 0, theta'(0) = h W_n, theta(1) = log(R_n^T R_n+1), theta'(1) =
-  /// h T_s(theta(1))^{-T} W_n+1 (W = T_s(theta)^T dtheta/dt); velocities are the derivatives. Accelerations
-  /// are linear (not output).
+  /// Hermite in u from (u, v) at both ends, rotations by hermite_rotation(); velocities are the derivatives.
+  /// Accelerations are linear (not output).
   void interpolate(const DynState& a, const DynState& b, double h, double s, DynState& out) const {
     const double s2 = s * s, s3 = s2 * s;
     const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
@@ -183,12 +181,7 @@ class Dynamics {
     for (std::size_t v = 0; v < a.s.u.size(); ++v) {
       out.s.u[v] = h00 * a.s.u[v] + h10 * h * a.v[v] + h01 * b.s.u[v] + h11 * h * b.v[v];
       out.v[v] = (d00 * a.s.u[v] + d01 * b.s.u[v]) / h + d10 * a.v[v] + d11 * b.v[v];
-      const Vector3d Theta = quat_log(a.s.q[v].conjugate() * b.s.q[v]);
-      const Vector3d th1 = h * (tangent_ts_inv(Theta).transpose() * b.W[v]);
-      const Vector3d th = h10 * h * a.W[v] + h01 * Theta + h11 * th1;
-      const Vector3d dth = (d10 * h * a.W[v] + d01 * Theta + d11 * th1) / h;
-      out.s.q[v] = (a.s.q[v] * quat_exp(th)).normalized();
-      out.W[v] = tangent_ts(th).transpose() * dth;
+      hermite_rotation(a.s.q[v], a.W[v], b.s.q[v], b.W[v], h, s, out.s.q[v], out.W[v]);
       out.a[v] = (1 - s) * a.a[v] + s * b.a[v];
       out.A[v] = (1 - s) * a.A[v] + s * b.A[v];
     }

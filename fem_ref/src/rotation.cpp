@@ -67,6 +67,20 @@ Eigen::Matrix3d tangent_ts_inv(const Eigen::Vector3d& theta) {
   return Eigen::Matrix3d::Identity() - 0.5 * s + c * s * s;
 }
 
+void hermite_rotation(const Eigen::Quaterniond& q_a, const Eigen::Vector3d& W_a, const Eigen::Quaterniond& q_b,
+                      const Eigen::Vector3d& W_b, double h, double s, Eigen::Quaterniond& q_out,
+                      Eigen::Vector3d& W_out) {
+  const double s2 = s * s, s3 = s2 * s;
+  const double h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+  const double d10 = 3 * s2 - 4 * s + 1, d01 = 6 * s - 6 * s2, d11 = 3 * s2 - 2 * s;
+  const Eigen::Vector3d Theta = quat_log(q_a.conjugate() * q_b);
+  const Eigen::Vector3d th1 = h * (tangent_ts_inv(Theta).transpose() * W_b);
+  const Eigen::Vector3d th = h10 * h * W_a + h01 * Theta + h11 * th1;
+  const Eigen::Vector3d dth = (d10 * h * W_a + d01 * Theta + d11 * th1) / h;
+  q_out = (q_a * quat_exp(th)).normalized();
+  W_out = tangent_ts(th).transpose() * dth;
+}
+
 Eigen::Matrix3d tangent_ts_inv_t_derivative(const Eigen::Vector3d& theta, const Eigen::Vector3d& m) {
   // T_s^{-T} m = m + S(theta) m / 2 + c(t) S(theta)^2 m  (S^T = -S, (S^2)^T = S^2).
   // d/dtheta: S(theta) m = -S(m) theta -> -S(m)/2;

@@ -1,9 +1,11 @@
 /// Unit tests of the FEM step rules (F6, F7) in fem_ref/time_step.h: the step memory, the controller's
-/// landing on breakpoints and its error verdicts, the breakpoints of a model's load, the output schedule.
+/// landing on breakpoints and its error verdicts, the breakpoints of a model's load, the output schedule; and
+/// the output interpolation of rotations (F6, fem_ref/rotation.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "fem_ref/rotation.h"
 #include "fem_ref/time_step.h"
 #include "verification/fem_models.h"
 
@@ -127,4 +129,45 @@ TEST(FemOutputSchedule, TimesAreCountedNotSummedAndATinyIntervalIsCountedWithout
   EXPECT_EQ(s.n, 301);  // 0.3 / 0.001 = 299.99999999999994: the rounding does not drop the last time
   EXPECT_EQ(s.time(300), 300 * 0.001);
   EXPECT_DOUBLE_EQ(OutputSchedule::count(1e-30, 1e-3), 1e27 + 1);
+}
+
+namespace {
+/// A smooth motion with a turning axis, R(t) = exp(S(1.3 t e_x)) exp(S(0.7 t^2 e_z + 0.2 t e_y)).
+Eigen::Quaterniond motion(double t) {
+  using memdem::fem_ref::quat_exp;
+  return quat_exp(Eigen::Vector3d(1.3 * t, 0, 0)) * quat_exp(Eigen::Vector3d(0, 0.2 * t, 0.7 * t * t));
+}
+/// Its body angular velocity by central differences (error ~ 1e-11 at e = 1e-5).
+Eigen::Vector3d body_spin(double t) {
+  const double e = 1e-5;
+  return memdem::fem_ref::quat_log(motion(t - e).conjugate() * motion(t + e)) / (2 * e);
+}
+/// Largest rotation error of the interpolation over s in [0, 1] for a step h from t0.
+double hermite_error(double t0, double h) {
+  double err = 0;
+  for (int k = 0; k <= 10; ++k) {
+    const double s = 0.1 * k;
+    Eigen::Quaterniond q;
+    Eigen::Vector3d W;
+    memdem::fem_ref::hermite_rotation(motion(t0), body_spin(t0), motion(t0 + h), body_spin(t0 + h), h, s, q, W);
+    err = std::max(err, memdem::fem_ref::quat_log(motion(t0 + s * h).conjugate() * q).norm());
+  }
+  return err;
+}
+}  // namespace
+
+TEST(FemOutputInterpolation, HermiteRotationIsFourthOrderAndExactAtConstantSpin) {
+  // The F6 output interpolation of rotations (history, VTK between step ends): a turning axis is followed to
+  // fourth order in the step, a constant body spin exactly.
+  const double e1 = hermite_error(0.3, 0.2), e2 = hermite_error(0.3, 0.1);
+  EXPECT_NEAR(std::log2(e1 / e2), 4.0, 0.3) << e1 << " " << e2;
+  EXPECT_LT(e2, 1e-4);
+  const Eigen::Vector3d W(0.3, -1.1, 2.0);
+  const Eigen::Quaterniond q0 = memdem::fem_ref::quat_exp(Eigen::Vector3d(0.4, 0.1, -0.2));
+  const double h = 0.25;
+  Eigen::Quaterniond q;
+  Eigen::Vector3d Wi;
+  memdem::fem_ref::hermite_rotation(q0, W, q0 * memdem::fem_ref::quat_exp(h * W), W, h, 0.37, q, Wi);
+  EXPECT_LT(memdem::fem_ref::quat_log((q0 * memdem::fem_ref::quat_exp(0.37 * h * W)).conjugate() * q).norm(), 1e-14);
+  EXPECT_LT((Wi - W).norm(), 1e-13);
 }
