@@ -7,11 +7,6 @@
 // Base excitation: relative formulation, F = -M r a_g(t). Time step: the accuracy rule F6 (never the
 // output interval); outputs are interpolated between step ends (F6), so they do not touch the stepping.
 
-/// Largest translation [m] and rotation [rad] over the vertices (F6 measures them separately).
-struct Amplitude {
-  double u = 0, theta = 0;
-};
-
 struct DynState {
   FemState s;
   std::vector<Vector3d> v, a, W, A;  ///< [m/s], [m/s^2], body [rad/s], body [rad/s^2]
@@ -51,6 +46,9 @@ class Dynamics {
       mv_[v] += an.vertex_masses()[v](0, 0);
       Jv_[v] += an.vertex_masses()[v].bottomRightCorner<3, 3>();
     }
+    Lv_.assign(nv, 0.0);
+    for (const FemElement& el : an.disc().elements)
+      for (const int v : {el.v1, el.v2}) Lv_[v] = std::max(Lv_[v], el.ref.L0);
     // Initial stiffness K0 (element matrices and sparse) for damping.
     FemState s0;
     s0.reset(nv);
@@ -129,31 +127,29 @@ class Dynamics {
     return k;
   }
 
-  /// The largest |u_v| [m] and |theta_v| [rad] over the vertices of a nodal field (F6).
-  static Amplitude largest(const std::vector<Vector3d>& u, const std::vector<Vector3d>& theta) {
-    Amplitude x;
-    for (std::size_t v = 0; v < u.size(); ++v) {
-      x.u = std::max(x.u, u[v].norm());
-      x.theta = std::max(x.theta, theta[v].norm());
-    }
+  /// The displacement measure of F6 of a nodal field: max over the vertices of max(|u_v|, L_v |theta_v|) [m],
+  /// L_v the longest element at v (a rotation counts by the displacement it makes across an element).
+  double largest(const std::vector<Vector3d>& u, const std::vector<Vector3d>& theta) const {
+    double x = 0;
+    for (std::size_t v = 0; v < u.size(); ++v) x = std::max({x, u[v].norm(), Lv_[v] * theta[v].norm()});
     return x;
   }
-  /// Largest displacement and rotation-vector length of a state (the response scale of F6).
-  static Amplitude largest(const FemState& s) {
+  /// The measure of a state's displacements and rotation vectors (the response scale D of F6).
+  double largest(const FemState& s) const {
     std::vector<Vector3d> th(s.q.size());
     for (std::size_t v = 0; v < s.q.size(); ++v) th[v] = quat_log(s.q[v]);
     return largest(s.u, th);
   }
-  /// The Zienkiewicz-Xie local error estimate of the step n -> t (F6), e = h^2 (beta - 1/6) (a_{n+1} - a_n)
-  /// for translations and the body A for rotations: its largest vertex value of each.
-  Amplitude local_error(const DynState& n, const DynState& t, double h) const {
+  /// The measure of the Zienkiewicz-Xie local error estimate of the step n -> t (F6),
+  /// e = h^2 (beta - 1/6) (a_{n+1} - a_n) for translations and with the body A for rotations.
+  double local_error(const DynState& n, const DynState& t, double h) const {
     const double c = h * h * (beta_ - 1.0 / 6.0);
     std::vector<Vector3d> eu(n.a.size()), et(n.a.size());
     for (std::size_t v = 0; v < n.a.size(); ++v) {
       eu[v] = c * (t.a[v] - n.a[v]);
       et[v] = c * (t.A[v] - n.A[v]);
     }
-    return largest(eu, et);
+    return std::abs(largest(eu, et));
   }
 
   /// A jump df of the external load at a committed step end (F6): u and v are continuous, the acceleration
@@ -187,10 +183,10 @@ class Dynamics {
     }
   }
 
-  /// The a-priori response scale of F6: the largest displacement and rotation of x = (K0 + (2 pi / T)^2 M)^{-1}
-  /// f_peak over the loads grouped by time function and the ground motion (the static response of a structure
-  /// stiffer than the run's duration, the displacement over the run of a floating one). 0 if singular.
-  Amplitude static_response_scale() {
+  /// The a-priori response scale of F6: the largest measure of x = (K0 + (2 pi / T)^2 M)^{-1} f_peak over the
+  /// loads grouped by time function and the ground motion (the static response of a structure stiffer than the
+  /// run's duration, the displacement over the run of a floating one). 0 if singular.
+  double static_response_scale() {
     const double T = m_.analysis.duration, w2 = std::pow(2 * M_PI / T, 2);
     std::vector<VectorXd> loads;
     std::vector<int> fn;
@@ -213,7 +209,7 @@ class Dynamics {
       for (double a : m_.ground_motion->acc) peak = std::max(peak, std::abs(a));
       loads.push_back(peak * Mr_);
     }
-    if (loads.empty()) return {};
+    if (loads.empty()) return 0;
     std::vector<Matrix12d>& Ke = an_.element_tangents();
     Ke = K0e_;
     std::vector<Matrix6d> vm(mv_.size(), Matrix6d::Zero());
@@ -228,9 +224,9 @@ class Dynamics {
       spdlog::warn("fem dynamic: response scale D_static not available ({}); the error control uses the "
                    "response so far only",
                    ex.what());
-      return {};
+      return 0;
     }
-    Amplitude d;
+    double d = 0;
     VectorXd x;
     for (const VectorXd& f : loads) {
       an_.sys().solve(an_.free_only(f), x);
@@ -240,8 +236,8 @@ class Dynamics {
           u[v][c] = x[an_.sys().dof(v, c)];
           th[v][c] = x[an_.sys().dof(v, 3 + c)];
         }
-      const Amplitude a = largest(u, th);
-      if (std::isfinite(a.u) && std::isfinite(a.theta)) d = {std::max(d.u, a.u), std::max(d.theta, a.theta)};
+      const double a = largest(u, th);
+      if (std::isfinite(a)) d = std::max(d, a);
     }
     return d;
   }
@@ -391,6 +387,7 @@ class Dynamics {
   bool tangent_damping_ = false;
   std::vector<Matrix3d> Jv_;
   std::vector<double> mv_;
+  std::vector<double> Lv_;  ///< longest element at each vertex [m] (F6's weight of rotations)
   std::vector<Matrix12d> K0e_;
   Eigen::SparseMatrix<double> K0_, K_damp_;
   VectorXd Mr_;
@@ -457,10 +454,7 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
     if (vtk_out.n > 0)
       vtk = std::make_unique<model::VtkSeriesWriter>(dir, "fem", model::VtkSeriesWriter::Format::unstructured);
   }
-  const Amplitude D_static = rule.adaptive ? dyn.static_response_scale() : Amplitude{};
-  // rotations below (translation scale / model size) do not move the structure: the floor of their scale
-  double model_size = 0;
-  for (const auto& x : a.disc().X) model_size = std::max(model_size, (x - a.disc().X[0]).norm());
+  const double D_static = rule.adaptive ? dyn.static_response_scale() : 0.0;
   // initial acceleration from equilibrium at t = 0 (M a0 = f_ext(0) - f_int(0) - C v0 with v0 = 0):
   // starting from rest and zero deformation, a0 = M^{-1} f_ext(0).
   VectorXd fint_n = VectorXd::Zero(a.n_dofs()), fext_n = dyn.external(0.0);
@@ -505,7 +499,7 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
   long n_steps = 0;
   double max_disp = 0, t = 0, anchor = 0, anchor_h = 0;
   long anchor_k = 0;
-  Amplitude D_run;
+  double D_run = 0;
   bool ok = true;
   std::string message;
   spdlog::info("fem dynamic  time step: {}", ctl.describe());
@@ -537,12 +531,8 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
     }
     double rho = 0;
     if (rule.adaptive) {  // (F6)
-      const Amplitude d = Dynamics::largest(trial.s), e = dyn.local_error(cur, trial, h);
-      const double U = std::max({D_run.u, d.u, D_static.u});
-      const double Th = std::max({D_run.theta, d.theta, D_static.theta, U / std::max(model_size, 1e-300)});
-      const double eta = std::max(e.u == 0 ? 0.0 : e.u / std::max(U, 1e-300),
-                                  e.theta == 0 ? 0.0 : e.theta / std::max(Th, 1e-300));
-      rho = eta / (rule.tolerance * (h / T));
+      const double D = std::max({D_run, dyn.largest(trial.s), D_static}), e = dyn.local_error(cur, trial, h);
+      rho = e == 0 ? 0.0 : e / (std::max(D, 1e-300) * rule.tolerance * (h / T));
     }
     const StepController::Verdict verdict = ctl.converged(h, rho, it);
     if (verdict == StepController::Verdict::floor) {
@@ -572,8 +562,7 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
     ++n_steps;
     ++a.stats().steps;
     if (rule.adaptive) {
-      const Amplitude d = Dynamics::largest(cur.s);
-      D_run = {std::max(D_run.u, d.u), std::max(D_run.theta, d.theta)};
+      D_run = std::max(D_run, dyn.largest(cur.s));
     }
     if (one_sided) {
       fext_n = dyn.external_right(t1, bp.sample_dt > 0 ? bp.sample_end : INFINITY, merge);
@@ -601,7 +590,7 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
                   {"dt_cap_s", ctl.cap()},
                   {"dt_floor_s", ctl.floor()},
                   {"time_tolerance", rule.adaptive ? json(rule.tolerance) : json(nullptr)},
-                  {"response_scale_static", {{"displacement_m", D_static.u}, {"rotation_rad", D_static.theta}}},
+                  {"response_scale_static_m", D_static},
                   {"steps", n_steps},
                   {"rejected_steps", ctl.rejected()},
                   {"newton_cuts", ctl.newton_cuts()},

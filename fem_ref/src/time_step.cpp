@@ -168,9 +168,9 @@ std::string StepController::describe() const {
                        "record sample; Newton cuts kept, grown back x2 after easy steps",
                        rule_.h_cap);
   return fmt::format(
-      "adaptive (F6): Zienkiewicz-Xie local error e = h^2 (beta - 1/6) (a_n+1 - a_n), largest over the vertices, "
-      "translations and rotations each <= time_tolerance (h / duration) x their response scale (largest so far, "
-      "static estimate) with time_tolerance {:.3g}; steps h_cap / 2^j "
+      "adaptive (F6): Zienkiewicz-Xie local error e = h^2 (beta - 1/6) (a_n+1 - a_n), largest over the vertices "
+      "of max(|e_u|, L_v |e_theta|), <= time_tolerance (h / duration) x the response scale (largest so far, static "
+      "estimate) with time_tolerance {:.3g}; steps h_cap / 2^j "
       "with h_cap {:.6g} s, landing on every load breakpoint and record sample; floor {:.6g} s",
       rule_.tolerance, rule_.h_cap, mem_.floor());
 }

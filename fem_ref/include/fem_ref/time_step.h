@@ -38,7 +38,7 @@ inline int easy_iterations(int max_iterations) { return max_iterations > 1 ? max
 struct StepRule {
   bool adaptive = true;     ///< error-controlled ("auto"); false: the fixed step h_cap (cut only on Newton failure)
   double h_cap = 0;         ///< largest step [s]
-  double tolerance = 1e-3;  ///< adaptive: accumulated relative error over the run, see StepController::ratio
+  double tolerance = 1e-3;  ///< adaptive: accumulated relative error over the run (the rho of StepController)
   double duration = 0;      ///< [s]
   int easy_iterations = 29; ///< a step converging within this many Newton iterations is "easy" (may grow)
 };
@@ -79,7 +79,7 @@ class StepMemory {
 /// The dynamic step controller (F6). The step attempted from t is the current ladder step h = h_cap / 2^j,
 /// shortened to land exactly on the next breakpoint (two equal steps when one step would leave less than a
 /// step). After a converged step the caller passes the error ratio
-///   rho = ||e||_M / (tolerance (h / duration) D),  e = h^2 (beta - 1/6) (a_{n+1} - a_n)   (F6)
+///   rho = |e| / (tolerance (h / duration) D),  e = h^2 (beta - 1/6) (a_{n+1} - a_n)   (F6)
 /// (0 for a fixed rule): rho > 2 rejects the step (h halved until the predicted rho <= 1, rho ~ h^2), rho > 1
 /// accepts it and halves h, rho <= 1/8 (h doubled would give rho <= 1/2) on kGrowAfter easy steps in a row
 /// doubles h. Newton failures halve h (StepMemory). Everything depends on the model and the tolerance only,
