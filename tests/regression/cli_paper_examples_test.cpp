@@ -136,11 +136,11 @@ TEST(PaperExamples, FrameModalFrequenciesMatchGoldenAndPaper) {
 // Peak |ux| of the top corner of a run of kFrameShortDuration s (history every 0.01 s; Rayleigh stiffness
 // damping with the tangent, the model file's analysis.fem.damping_matrix). The automatic FEM step bounds the
 // error summed over the run (doc/theory.md F6), so it depends on the duration: the value is that of the short
-// run itself, `memdem fem data/models/frame6_elcentro.json --set analysis.duration=0.5` (209 steps of 1.25 to
-// 2.5 ms), not the first 0.5 s of results/reproduce/frame6/fem_e1 (0.01352067 m; a fixed step of 0.625 ms
-// gives 0.01352060 m). It was 0.0135103503 m while the step was the output interval (0.01 s).
+// run itself, `memdem fem data/models/frame6_elcentro.json --set analysis.duration=0.5` (200 steps of 2.5 ms),
+// not the first 0.5 s of results/reproduce/frame6/fem_e1 (0.01352046 m; a fixed step of 0.625 ms gives
+// 0.01352060 m). It was 0.0135103503 m while the step was the output interval (0.01 s).
 constexpr double kFrameShortDuration = 0.5;
-constexpr double kFrameFemShortPeakM = 0.01351996094;
+constexpr double kFrameFemShortPeakM = 0.01352001159;
 // Implicit Newmark with Newton to ~1e-10: 1e-6 relative covers round-off and the Newton stopping point.
 constexpr double kFrameShortRelTol = 1e-6;
 
