@@ -21,6 +21,7 @@
 #include "compare/generate_command.h"
 #include "compare/summary_print.h"
 #include "compare/version.h"
+#include "model/run_control.h"
 #include "dem/dem.h"
 #include "fem_ref/fem.h"
 #include "model/errors.h"
@@ -90,6 +91,8 @@ int cmd_validate(const ModelOptions& o) {
       notes.push_back("dem: not checked (a modal analysis is the FEM's: memdem modal)");
     else
       solver_check("dem", d.dem_particles_per_member > 0 || d.dem_max_spacing > 0, [&] { dem::check_model(m); });
+    solver_check("fem", d.fem_elements_per_member > 0 || d.fem_max_element_length > 0,
+                 [&] { fem_ref::check_input(m); });
     if (problems.empty()) {
       for (const std::string& n : notes) std::cout << o.model_file << ": " << n << "\n";
       std::cout << o.model_file << ": valid model '" << m.name << "': " << m.n_nodes() << " nodes, " << m.n_members()
@@ -141,6 +144,7 @@ int cmd_modal(const ModelOptions& o, int n_modes) {
   const int n = n_modes > 0 ? n_modes : (m.analysis.n_modes > 0 ? m.analysis.n_modes : 6);
   const nlohmann::json summary = fem_ref::modal(m, n, ro);
   print_modal(summary);
+  std::printf("outputs: %s\n", (ro.out_dir / "modal").string().c_str());
   return 0;
 }
 
@@ -214,7 +218,11 @@ int run_cli(int argc, char** argv) {
   // MPI and deal.II start only for the commands that run the FEM (MPI_Init costs about a second).
   std::optional<fem_ref::Runtime> runtime;
   const auto start_runtime = [&] {
-    if (!runtime) runtime.emplace(argc, argv);
+    if (runtime) return;
+    runtime.emplace(argc, argv);
+    // Open MPI's initialisation installs its own SIGTERM handler (the process then died of SIGTERM with no
+    // summary, red team sigterm_fem): ours again, after it.
+    model::install_stop_handlers();
   };
   CLI::App app{
       "memdem: elastic DEM of member structures (Qi & Ye 2017), cross-verified against a corotational beam FEM"};

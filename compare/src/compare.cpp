@@ -794,7 +794,7 @@ json run_compare(const model::Model& model_in, const CompareOptions& o) {
     try {
       const int n_modes = model_in.analysis.n_modes > 0 ? model_in.analysis.n_modes : 4;
       fem_ref::RunOptions ro;
-      ro.out_dir = cdir / "modal";
+      ro.out_dir = cdir;  // its summary in <compare>/modal/
       const model::Model mm = matched_fem_model(dem_model);
       const json ms = fem_ref::modal(mm, n_modes, ro);
       const json& modal = ms.at("modal");

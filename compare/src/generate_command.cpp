@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "model/writers.h"
 #include "model/errors.h"
 #include "model/generators.h"
 #include "model/reader.h"
@@ -333,28 +334,12 @@ void add_common_options(OptionBinder<Options>& b, const std::string& kind) {
          "beam theory of both solvers (default timoshenko)", {"timoshenko", "euler_bernoulli"});
 }
 
-/// Writes `text` to `path` through a temporary file in the same folder and a rename (atomic on POSIX).
+/// Writes `text` to `path` atomically (model::write_file_atomic: the reason of a failure, e.g. "Permission
+/// denied", in the message); the folder must exist (generate does not create folders).
 void write_atomically(const fs::path& path, const std::string& text) {
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (!fs::is_directory(dir)) throw std::runtime_error("folder does not exist: " + dir.string());
-  const fs::path tmp = dir / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(tmp);
-      throw std::runtime_error("cannot write " + tmp.string());
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp);
-    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
-  }
+  model::write_file_atomic(path, text);
 }
 
 /// Registers one KIND: its options, `-o`, and the callback that generates, validates and writes.

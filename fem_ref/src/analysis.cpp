@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "fem_ref/dealii_system.h"
@@ -21,6 +22,7 @@
 #include "fem_ref/rotation.h"
 #include "fem_ref/time_step.h"
 #include "model/errors.h"
+#include "model/run_control.h"
 #include "model/writers.h"
 
 namespace memdem::fem_ref {
@@ -854,8 +856,7 @@ json base_summary(const model::Model& m, FemAnalysis& a, const char* analysis) {
   return s;
 }
 
-void finish(json& s, FemAnalysis& a, std::chrono::steady_clock::time_point t0,
-            const std::filesystem::path& dir) {
+void finish(json& s, FemAnalysis& a, std::chrono::steady_clock::time_point t0, const model::RunFolder* folder) {
   s["newton"] = {{"iterations_total", a.stats().iterations_total},
                  {"steps", a.stats().steps},
                  {"cuts", a.stats().cuts}};
@@ -869,7 +870,47 @@ void finish(json& s, FemAnalysis& a, std::chrono::steady_clock::time_point t0,
   }
   prof["other_s"] = s["wall_time_s"].get<double>() - timed;
   s["profile"] = prof;
-  if (!dir.empty()) model::write_json_atomic(dir / "summary.json", s);
+  if (folder) folder->write_summary(s);
+}
+
+/// What a FEM summary records of the run's inputs beyond base_summary: the model file, the resolved ground
+/// motion, the thread count (deal.II assembly and UMFPACK on one thread, BLAS pinned: runtime.cpp).
+void record_inputs(const model::Model& m, json& s) {
+  s["model_file"] = m.source_file;
+  s["threads"] = 1;
+  if (m.ground_motion) {
+    const auto& g = *m.ground_motion;
+    s["ground_motion"] = {{"file", g.file},
+                          {"dt_s", g.dt},
+                          {"scale", g.scale},
+                          {"direction", {g.direction[0], g.direction[1], g.direction[2]}},
+                          {"duration_s", g.duration}};
+  }
+}
+
+/// Runs `body` with the summary kept in the run folder: "interrupted" (SIGINT / SIGTERM) and "failed" (an I/O
+/// error such as a full disk) are recorded before the exception goes on to the CLI (exit 130 / 143, 1).
+template <class Body>
+void run_guarded(json& s, FemAnalysis& a, std::chrono::steady_clock::time_point t0, const model::RunFolder* folder,
+                 Body&& body) {
+  try {
+    body();
+  } catch (const Interrupted& e) {
+    s["status"] = "interrupted";
+    s["message"] = e.what();
+    finish(s, a, t0, folder);
+    throw;
+  } catch (const InputError&) {
+    throw;  // found before any result (displacement control's DOF): the "running" summary says nothing ran
+  } catch (const std::exception& e) {
+    s["status"] = "failed";
+    s["message"] = e.what();
+    try {
+      finish(s, a, t0, folder);
+    } catch (const std::exception&) {
+    }
+    throw;
+  }
 }
 
 json run_static(const model::Model& m, FemAnalysis& a, const std::filesystem::path& dir, json& s,
@@ -902,6 +943,7 @@ json run_static(const model::Model& m, FemAnalysis& a, const std::filesystem::pa
       throw InputError(file, "loads", "displacement control needs a reference load (all loads are zero)");
     double lam = 0;
     for (double target : dc->values) {
+      model::check_stop_lazy([&] { return "at load factor " + std::to_string(lam) + " (displacement control)"; });
       int it = 0;
       double res = 0;
       const bool ok = a.displacement_control(v, dc->dof, target, dc->steps, lam, it, res);
@@ -925,6 +967,11 @@ json run_static(const model::Model& m, FemAnalysis& a, const std::filesystem::pa
     std::vector<std::pair<double, FemState>> path;
     const double dl = fs.arc_length ? *fs.arc_length : 0.0;
     for (double target : m.analysis.load_factors) {
+      if (model::stop_signal() != 0) {
+        s["static"] = {{"levels", levels}};
+        s["load_factor_reached"] = lam;
+        model::check_stop("after load factor " + std::to_string(lam) + " (arc length)");
+      }
       double step = dl;
       if (!(step > 0)) {  // default: the linear displacement of the level over load_steps
         VectorXd f_int, dx;
@@ -950,6 +997,13 @@ json run_static(const model::Model& m, FemAnalysis& a, const std::filesystem::pa
     s["static_path"] = p;
   } else {
     for (double lam1 : m.analysis.load_factors) {
+      // SIGINT / SIGTERM: stop between load levels (the converged ones are written already).
+      if (model::stop_signal() != 0) {
+        s["static"] = {{"levels", levels}};
+        s["load_factor_reached"] = lam0;
+        model::check_stop("after load factor " + std::to_string(lam0) + ", before the level to " +
+                          std::to_string(lam1));
+      }
       int it = 0;
       double res = 0;
       const bool ok = a.load_control(lam0, lam1, fs.load_steps, f_ref, it, res);
@@ -1024,25 +1078,32 @@ nlohmann::json run(const model::Model& m, const RunOptions& options) {
                 PhaseTimer::cpu_now() - cpu0);
   a.set_eigen_solver(options.eigen_solver);
   const std::filesystem::path dir = options.out_dir.empty() ? std::filesystem::path() : options.out_dir / "fem";
-  if (!dir.empty()) std::filesystem::create_directories(dir);
-  json s;
-  switch (m.analysis.type) {
-    case model::AnalysisType::static_:
-      s = base_summary(m, a, "static");
-      run_static(m, a, dir, s, options.displacement_control);
-      break;
-    case model::AnalysisType::modal:
-      s = base_summary(m, a, "modal");
-      s["modal"] = a.modal(m.analysis.n_modes);
-      s["status"] = "ok";
-      s["message"] = "";
-      break;
-    case model::AnalysisType::dynamic:
-      s = base_summary(m, a, "dynamic");
-      run_dynamic(m, a, dir, s);
-      break;
-  }
-  finish(s, a, t0, dir);
+  const char* kind = m.analysis.type == model::AnalysisType::static_ ? "static"
+                     : m.analysis.type == model::AnalysisType::modal ? "modal"
+                                                                      : "dynamic";
+  json s = base_summary(m, a, kind);
+  record_inputs(m, s);
+  s["status"] = "running";
+  s["message"] = "";
+  std::optional<model::RunFolder> folder;  // lock, stale outputs removed, "running" summary
+  if (!dir.empty()) folder.emplace(dir, s);
+  const model::RunFolder* f = folder ? &*folder : nullptr;
+  run_guarded(s, a, t0, f, [&] {
+    switch (m.analysis.type) {
+      case model::AnalysisType::static_:
+        run_static(m, a, dir, s, options.displacement_control);
+        break;
+      case model::AnalysisType::modal:
+        s["modal"] = a.modal(m.analysis.n_modes);
+        s["status"] = "ok";
+        s["message"] = "";
+        break;
+      case model::AnalysisType::dynamic:
+        run_dynamic(m, a, dir, s);
+        break;
+    }
+  });
+  finish(s, a, t0, f);
   if (s["status"] != "ok") {
     throw NumericalError("fem_ref: " + s["message"].get<std::string>() +
                          (dir.empty() ? std::string() : " (outputs so far in " + dir.string() + ")"));
@@ -1059,12 +1120,18 @@ nlohmann::json modal(const model::Model& m, int n_modes, const RunOptions& optio
                 PhaseTimer::cpu_now() - cpu0);
   a.set_eigen_solver(options.eigen_solver);
   json s = base_summary(m, a, "modal");
-  s["modal"] = a.modal(n_modes);
-  s["status"] = "ok";
+  record_inputs(m, s);
+  s["status"] = "running";
   s["message"] = "";
   const std::filesystem::path dir = options.out_dir.empty() ? std::filesystem::path() : options.out_dir / "modal";
-  if (!dir.empty()) std::filesystem::create_directories(dir);
-  finish(s, a, t0, dir);
+  std::optional<model::RunFolder> folder;
+  if (!dir.empty()) folder.emplace(dir, s);
+  const model::RunFolder* f = folder ? &*folder : nullptr;
+  run_guarded(s, a, t0, f, [&] {
+    s["modal"] = a.modal(n_modes);
+    s["status"] = "ok";
+  });
+  finish(s, a, t0, f);
   return s;
 }
 

@@ -503,7 +503,22 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
   bool ok = true;
   std::string message;
   spdlog::info("fem dynamic  time step: {}", ctl.describe());
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto last_progress = wall0;
+  bool stopped = false;
   while (t < T) {
+    if (model::stop_signal() != 0) {  // SIGINT / SIGTERM: stop at this step end; the rows so far stay whole
+      stopped = true;
+      break;
+    }
+    if (std::chrono::steady_clock::now() - last_progress > std::chrono::seconds(5)) {
+      last_progress = std::chrono::steady_clock::now();
+      const double el = std::chrono::duration<double>(last_progress - wall0).count();
+      spdlog::info("fem dynamic  t = {:.6g} s of {:.6g} s ({:.1f} %), step {}, dt {:.3g} s, {} rejected, {} Newton "
+                   "cuts, ETA {:.0f} s",
+                   t, T, 100 * t / T, n_steps, ctl.step(), ctl.rejected(), ctl.newton_cuts(),
+                   t > 0 ? el * (T - t) / t : 0.0);
+    }
     const double t_break = bp.next_after(t, merge);
     const double h = ctl.attempt(t, t_break);
     const bool landing = h == t_break - t;
@@ -521,7 +536,7 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
         message = fmt::format(
             "Newton did not converge at t = {:.6g} s, step {} (dt {:.6g} s): the step fell below the floor "
             "{:.6g} s (cap {:.6g} s / 2^{}) after {} cuts in a row ({} in the run): {}",
-            t, n_steps + 1, h, ctl.floor(), ctl.cap(), StepMemory::kFloorHalvings, ctl.cuts_in_a_row(),
+            t, n_steps + 1, h, ctl.floor(), ctl.cap(), ctl.floor_halvings(), ctl.cuts_in_a_row(),
             ctl.newton_cuts(), a.last_failure());
         break;
       }
@@ -612,5 +627,14 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
                ctl.smallest_step(), ctl.largest_step(), ctl.rejected(), ctl.newton_cuts());
   s["status"] = ok ? "ok" : "failed";
   s["message"] = message;
+  if (stopped) {
+    // The last step end as a history row too, unless it is one already (the rows stay at step ends or k h).
+    if (hist && (k_hist == 0 || hist_out.time(k_hist - 1) < t - 1e-9 * ctl.step())) {
+      hist->write_row(a.history_row(t, cur.s));
+      if (energy) energy->write_row(std::vector<double>{t, dyn.kinetic_energy(cur), a.strain_energy(cur.s)});
+    }
+    s["time_reached_s"] = t;
+    model::check_stop(fmt::format("at t = {:.6g} s, step {}", t, n_steps));
+  }
   return s;
 }

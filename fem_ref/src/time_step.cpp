@@ -77,8 +77,8 @@ double function_peak(const model::TimeFunction& f) {
 
 // ---- StepMemory (F7) ----
 
-StepMemory::StepMemory(double nominal)
-    : nominal_(nominal), h_(nominal), floor_(std::ldexp(nominal, -kFloorHalvings)) {}
+StepMemory::StepMemory(double nominal, int floor_halvings)
+    : nominal_(nominal), h_(nominal), floor_(std::ldexp(nominal, -floor_halvings)), floor_halvings_(floor_halvings) {}
 
 bool StepMemory::fail() {
   ++failures_;
@@ -124,7 +124,7 @@ constexpr double kRejectRatio = 2.0;
 constexpr double kGrowRatio = 0.125;
 }  // namespace
 
-StepController::StepController(const StepRule& rule) : rule_(rule), mem_(rule.h_cap) {}
+StepController::StepController(const StepRule& rule) : rule_(rule), mem_(rule.h_cap, kFloorHalvings) {}
 
 double StepController::attempt(double t, double t_break) const {
   const double h = mem_.step(), r = t_break - t;

@@ -709,11 +709,18 @@ CASES = [
          why="long by nature at 475f249 (not converged after 300 s): stopped at 20 s, a progress line must have "
              "been printed; after issue 13 (2.2) it may finish with 0 within the limit"),
     Case("F31_output_interval_1e-30", "output_interval 1e-30 s", model("bend", S("analysis.output_interval", 1e-30)),
-         all_runs("validate=0 dem=0 fem=0", timeout=20), parse_report("validate=0 / dem=TIMEOUT / fem=TIMEOUT"),
-         quick=True, why="issue 13: tiny output intervals exit 0 promptly (a hang today)"),
+         runs("validate=2 dem=0 fem=2", validate=dict(timeout=20, msg=r"output_interval"),
+              dem=dict(timeout=20), fem=dict(timeout=20, msg=r"history rows")),
+         parse_report("validate=0 / dem=TIMEOUT / fem=TIMEOUT"), quick=True,
+         why="issue 13: no hang. The DEM writes one row per step (exit 0); the FEM, whose rows are interpolated "
+             "at k * interval (F6), refuses 2e28 rows naming the smallest interval (exit 2), and so does "
+             "validate, which runs every solver's checks"),
     Case("F32_vtk_interval_1e-30", "vtk_interval 1e-30 s", model("bend", S("output", {"vtk_interval": 1e-30})),
-         all_runs("validate=0 dem=0 fem=0", timeout=20), parse_report("validate=0 / dem=TIMEOUT / fem=0"),
-         why="issue 13: tiny VTK intervals exit 0 promptly (a hang of the DEM today)"),
+         runs("validate=2 dem=0 fem=2", validate=dict(timeout=20, msg=r"vtk_interval"),
+              dem=dict(timeout=20), fem=dict(timeout=20, msg=r"VTK snapshots")),
+         parse_report("validate=0 / dem=TIMEOUT / fem=0"),
+         why="issue 13: no hang. The DEM writes a snapshot per step (exit 0); the FEM refuses 2e28 "
+             "interpolated snapshots naming the smallest interval (exit 2), and so does validate"),
     Case("F33_history_interval_1e-30_static", "output intervals 1e-30 on a static model",
          model("cant", S("output", {"history_interval": 1e-30, "vtk_interval": 1e-30})),
          runs("validate=0 dem=0 fem=0"), parse_report("validate=0 / dem=0 / fem=0")),

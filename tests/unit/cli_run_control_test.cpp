@@ -14,6 +14,7 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -71,13 +72,19 @@ long lines_of(const fs::path& p) {
 
 /// Runs a long bend45 dynamic DEM run into `out`, sends `sig` once it has written `rows` history rows, and
 /// returns the exit status (-1 if it did not stop in time).
-int interrupt_run(const fs::path& dir, const fs::path& out, int sig, long rows) {
-  const pid_t pid = spawn_memdem({"dem", kModels + "bend45_dynamic.json", "--set", "analysis.duration=1000", "-o",
-                                  out.string()}, dir);
+int interrupt_run(const fs::path& dir, const fs::path& out, int sig, long rows, const std::string& solver = "dem") {
+  // The FEM's steps are error-controlled (F6) on the whole duration: a long run with dense output rows.
+  const std::vector<std::string> sets =
+      solver == "dem" ? std::vector<std::string>{"--set", "analysis.duration=1000"}
+                      : std::vector<std::string>{"--set", "analysis.duration=100", "--set", "analysis.output_interval=1e-4"};
+  std::vector<std::string> args{solver, kModels + "bend45_dynamic.json"};
+  args.insert(args.end(), sets.begin(), sets.end());
+  args.insert(args.end(), {"-o", out.string()});
+  const pid_t pid = spawn_memdem(args, dir);
   if (pid < 0) return -2;
   const auto t0 = std::chrono::steady_clock::now();
   auto waited = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  while (lines_of(out / "dem" / "history.csv") < rows && waited() < kPatience)
+  while (lines_of(out / solver / "history.csv") < rows && waited() < kPatience)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ::kill(pid, sig);
   int status = 0;
@@ -115,6 +122,38 @@ TEST(CliRunControl, SigtermOfAReRunLeavesNoStaleOkSummary) {
   ASSERT_EQ(nlohmann::json::parse(read_text(dir / "out" / "dem" / "summary.json")).at("status"), "ok");
   EXPECT_EQ(interrupt_run(dir, dir / "out", SIGTERM, 20), 143);
   EXPECT_EQ(nlohmann::json::parse(read_text(dir / "out" / "dem" / "summary.json")).at("status"), "interrupted");
+}
+
+TEST(CliRunControl, TheFemStopsOnSigintAndSigtermWithAnInterruptedSummaryAndWholeRows) {
+  // Red team Part 3 (sigint_fem, sigterm_fem): the FEM ran on to the end after SIGINT (exit 0, status "ok")
+  // and died of SIGTERM with no summary.json.
+  for (const auto& [sig, code, name] : {std::tuple{SIGINT, 130, "SIGINT"}, std::tuple{SIGTERM, 143, "SIGTERM"}}) {
+    const fs::path dir = scratch_dir(std::string("fem_") + name);
+    EXPECT_EQ(interrupt_run(dir, dir / "out", sig, 30, "fem"), code) << name << ": " << read_text(dir / "stderr.txt");
+    const auto s = nlohmann::json::parse(read_text(dir / "out" / "fem" / "summary.json"));
+    EXPECT_EQ(s.at("status"), "interrupted") << name;
+    EXPECT_GT(s.value("time_reached_s", 0.0), 0.0) << name;
+    EXPECT_LT(s.value("time_reached_s", 1e9), 100.0) << name;
+    EXPECT_NE(s.at("message").get<std::string>().find(name), std::string::npos) << s.at("message");
+    EXPECT_TRUE(s.contains("dynamic")) << name << ": the step record of the part that ran";
+    const std::string hist = read_text(dir / "out" / "fem" / "history.csv");
+    ASSERT_FALSE(hist.empty());
+    EXPECT_EQ(hist.back(), '\n');
+    EXPECT_GE(lines_of(dir / "out" / "fem" / "history.csv"), 30);
+  }
+}
+
+TEST(CliRunControl, ModalWritesItsOwnFolderAndLeavesTheFemRunAlone) {
+  // Red team Part 3 (modal_after_fem): memdem modal overwrote the FEM run's summary.json in <out>/fem.
+  const fs::path dir = scratch_dir("modal_after_fem");
+  ASSERT_EQ(run_memdem("fem " + kModels + "bend45_dynamic.json --set analysis.duration=0.002 -o out", dir).status, 0);
+  const auto r = run_memdem("modal " + kModels + "bend45_dynamic.json -n 2 -o out", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("out/modal"), std::string::npos) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(read_text(dir / "out" / "fem" / "summary.json")).at("analysis"), "dynamic");
+  const auto m = nlohmann::json::parse(read_text(dir / "out" / "modal" / "summary.json"));
+  EXPECT_EQ(m.at("status"), "ok");
+  EXPECT_EQ(m.at("modal").at("frequencies_hz").size(), 2u);
 }
 
 TEST(CliRunControl, ASecondRunIntoTheSameFolderIsRefused) {

@@ -264,10 +264,11 @@ TEST(CompareCli, ConvergedModeHalvesTheFemStepPerLevel) {
   ASSERT_EQ(ref.size(), 3u);
   const double dt0 = ref[0]["dt_s"].get<double>();  // the model's FEM step (auto) on the matched mesh
   EXPECT_GT(dt0, 0.0);
-  EXPECT_DOUBLE_EQ(ref[1]["dt_s"].get<double>(), dt0 / 2);
-  EXPECT_DOUBLE_EQ(ref[2]["dt_s"].get<double>(), dt0 / 4);
+  // dt_s is the largest step used: a step landing on the end of the run may be longer by round-off.
+  EXPECT_NEAR(ref[1]["dt_s"].get<double>(), dt0 / 2, 1e-9 * dt0);
+  EXPECT_NEAR(ref[2]["dt_s"].get<double>(), dt0 / 4, 1e-9 * dt0);
   EXPECT_EQ(ref[2]["n_elements"], 8);
-  EXPECT_DOUBLE_EQ(report["runs"]["fem"]["dt_s"].get<double>(), dt0 / 4);
+  EXPECT_NEAR(report["runs"]["fem"]["dt_s"].get<double>(), dt0 / 4, 1e-9 * dt0);
   const ProgramResult loose = run_memdem(run + " --tolerance 0.5", scratch_dir("compare_converged_dynamic_loose"));
   EXPECT_EQ(loose.status, 0) << loose.err;
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <sys/wait.h>
 
+#include "fem_ref/time_step.h"
 #include "fem_ref/fem.h"
 #include "model/errors.h"
 #include "verification/fem_models.h"
@@ -96,8 +97,8 @@ TEST(FemFailureProgram, BadInputExitsTwoNamingThePath) {
 
 TEST(FemFailure, HopelessDynamicStepStopsAtTheFloorInBoundedWork) {
   // Guards issue 13, 2.3: a step that can never converge (a tolerance below round-off) is halved down to the
-  // floor (cap / 2^12) and the run stops there, with the time, the step, the floor and the number of cuts in
-  // the message, after 12 + 1 attempts of max_iterations (1) each. 475f249 gave up after 10 cuts, above
+  // floor (cap / 2^30) and the run stops there, with the time, the step, the floor and the number of cuts in
+  // the message, after 30 + 1 attempts of max_iterations (1) each. 475f249 gave up after 10 cuts, above
   // the floor, without naming it.
   nlohmann::json doc = fem_test::shallow_arch_load_control(0.2, 1, 1);
   doc["functions"] = {{{"id", "f"}, {"type", "step"}}};
@@ -118,8 +119,10 @@ TEST(FemFailure, HopelessDynamicStepStopsAtTheFloorInBoundedWork) {
   ASSERT_TRUE(in.good());
   const nlohmann::json s = nlohmann::json::parse(in);
   EXPECT_EQ(s["status"], "failed");
-  EXPECT_EQ(s["newton"]["cuts"].get<int>(), 13);  // 0.1 s halved 13 times: below 0.1 / 2^12
-  EXPECT_LE(s["newton"]["iterations_total"].get<int>(), 13);
+  // 0.1 s halved kFloorHalvings + 1 times: below 0.1 / 2^30 (the dynamic floor, fem_ref/time_step.h)
+  constexpr int kCuts = memdem::fem_ref::StepController::kFloorHalvings + 1;
+  EXPECT_EQ(s["newton"]["cuts"].get<int>(), kCuts);
+  EXPECT_LE(s["newton"]["iterations_total"].get<int>(), kCuts);
 }
 
 TEST(FemFailure, ArcLengthFailureNamesTheStepLoadFactorAndArcLength) {

@@ -56,7 +56,9 @@ class StepMemory {
   static constexpr int kGrowAfter = 3;
   static constexpr int kGrowAfterMax = 64;
 
-  explicit StepMemory(double nominal);
+  /// The floor is nominal / 2^floor_halvings.
+  explicit StepMemory(double nominal, int floor_halvings = kFloorHalvings);
+  int floor_halvings() const { return floor_halvings_; }
   double step() const { return h_; }
   double nominal() const { return nominal_; }
   double floor() const { return floor_; }
@@ -72,6 +74,7 @@ class StepMemory {
 
  private:
   double nominal_, h_, floor_;
+  int floor_halvings_;
   int streak_ = 0, grow_after_ = kGrowAfter, in_a_row_ = 0, since_growth_ = kGrowAfterMax;
   long failures_ = 0;
 };
@@ -86,6 +89,9 @@ class StepMemory {
 /// never on the output times.
 class StepController {
  public:
+  /// Halvings from h_cap to the floor: the cap grows with the duration (duration / 200), the step the physics
+  /// needs does not (a 100 s run of the bend needs ~1e-6 s after its step load, 2^-19 of the cap): 2^-30.
+  static constexpr int kFloorHalvings = 30;
   explicit StepController(const StepRule& rule);
   /// The step to attempt from t when the next breakpoint is t_break (> t).
   double attempt(double t, double t_break) const;
@@ -99,6 +105,7 @@ class StepController {
   double cap() const { return rule_.h_cap; }
   long newton_cuts() const { return mem_.failures(); }
   int cuts_in_a_row() const { return mem_.failures_in_a_row(); }
+  int floor_halvings() const { return mem_.floor_halvings(); }
   long rejected() const { return rejected_; }
   long accepted() const { return accepted_; }
   double smallest_step() const { return h_min_used_; }
