@@ -49,7 +49,7 @@ elapsed() { python3 -c "import sys; print('%.1f' % (float(sys.argv[2]) - float(s
 run() {
   local name="$1" solver="$2" model="$3"; shift 3
   local dir="$OUT/$name" sub="$solver"
-  [ "$solver" = modal ] && sub=fem  # memdem modal writes its outputs under fem/
+  [ "$solver" = modal ] && sub=modal  # memdem modal writes its outputs under modal/
   # A finished run is reused unless its recorded command (cmd.txt; runs without one are reused) differs.
   local cmd="memdem $solver $model $*"
   if [ "$FORCE" != 1 ] && [ -f "$dir/$sub/summary.json" ]; then

@@ -35,6 +35,9 @@ constexpr double kMaxRelaxationDamping = 0.5;
 /// paper's examples take 3-60), explicit steps of the others (the value of 475f249).
 constexpr long kDefaultIterations = 10000;
 constexpr long kDefaultExplicitSteps = 2000000;
+/// Steps of the explicit relaxation that takes over a level from a failed Newton (R9): a tenth of the explicit
+/// default, a few seconds per thousand particles (the strip of C07 needed 800).
+constexpr long kFallbackSteps = 200000;
 /// Progress lines at most this often [s of wall time].
 constexpr double kProgressInterval = 5.0;
 /// K_f not positive definite (a mechanism, a part without support, round-off of a near-singular structure):
@@ -352,7 +355,7 @@ StaticLevel StaticRelaxation::relax(double load_factor) {
                  lv.failed_at, load_factor);
     restore(start_, true);
     if (!explicit_ready_) set_up_explicit();
-    StaticLevel ex = relax_explicit(load_factor, StaticSolver::secant_damping, kDefaultExplicitSteps);
+    StaticLevel ex = relax_explicit(load_factor, StaticSolver::secant_damping, kFallbackSteps);
     ex.fallback = true;
     ex.newton_iterations = lv.steps;
     ex.failed_at = lv.failed_at;
@@ -650,8 +653,15 @@ StaticLevel StaticRelaxation::relax_preconditioned(double target) {
       }
       const double d = target - lambda;
       const double need = std::abs(d) * zref_angle_;
+      const double next = need <= theta ? target : lambda + d * theta / need;
+      // An increment below the resolution of lambda (a stiffness near 0: E = 1e-300 Pa), or more increments
+      // than the level's iteration budget, never reaches the target: the level fails (red team B03 looped).
+      if (next == lambda || lv.load_increments >= options_.max_steps) {
+        lv.failed_at = lambda;
+        break;
+      }
       increment_start = lambda;
-      lambda = need <= theta ? target : lambda + d * theta / need;
+      lambda = next;
       save(start_, true);
       work_at_start = external_work_;
       n_sub_ = incremental()

@@ -189,6 +189,21 @@ nlohmann::json read_model_json(const std::filesystem::path& file, const std::vec
   std::ostringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
+  // A NUL byte ends nlohmann's input ("unexpected end of input" at column 1 for a binary file): say what it is.
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
+    std::size_t line = 1, column = 1;
+    for (std::size_t k = 0; k < nul; ++k) {
+      if (text[k] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    throw InputError(name, "line " + std::to_string(line) + ", column " + std::to_string(column),
+                     "the file is not JSON text: a NUL byte at byte offset " + std::to_string(nul) +
+                         " (a binary file? expected a UTF-8 JSON model file)");
+  }
   json doc;
   try {
     doc = parse_limited(text);

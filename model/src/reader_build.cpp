@@ -9,6 +9,7 @@
 #include <set>
 #include <stdexcept>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "json_checker.h"
 #include "model/ground_motion_io.h"
@@ -108,6 +109,7 @@ class Builder {
   std::filesystem::path base_dir_;
   std::unordered_map<std::string, int> node_index_, material_index_, section_index_, function_index_,
       member_index_;
+  std::unordered_set<std::string> unusable_nodes_;  ///< ids of nodes whose position is invalid (reported there)
 
   /// Index of `id` (the value at obj[key]) in `index`, reporting an unknown reference.
   std::optional<int> reference(const json& obj, const std::string& path, const char* key, bool required,
@@ -120,6 +122,7 @@ class Builder {
                             const std::unordered_map<std::string, int>& index, const char* what) {
     const auto it = index.find(id);
     if (it == index.end()) {
+      if (&index == &node_index_ && unusable_nodes_.count(id)) return std::nullopt;  // its own error says why
       c_.fail(path, std::string("unknown ") + what + " (value \"" + id + "\"; expected the id of one of the " +
                         std::to_string(index.size()) + " " + what + "s)");
       return std::nullopt;
@@ -251,12 +254,15 @@ class Builder {
 
   void nodes(Model& m) {
     const json& arr = list("nodes", true, 2);
-    for (std::size_t i = 0; i < arr.size(); ++i) {
+    // A too short list is reported as such; its entries are still read so that references to them resolve.
+    const json& entries = arr.empty() && doc_.contains("nodes") && doc_["nodes"].is_array() ? doc_["nodes"] : arr;
+    for (std::size_t i = 0; i < entries.size(); ++i) {
       const std::string p = at("nodes", i);
-      const json& o = arr[i];
+      const json& o = entries[i];
       if (!c_.object(o, p, {"id", "xyz"})) continue;
       const auto id = c_.id(o, p, "id", true);
       const auto x = c_.vector3(o, p, "xyz", Quantity::length, true);
+      if (id && !x) unusable_nodes_.insert(*id);  // reported at its xyz: references to it are not "unknown"
       if (!id || !x) continue;  // a node without id or position cannot be referred to usefully
       const int k = static_cast<int>(m.nodes.size());
       if (!node_index_.emplace(*id, k).second) {

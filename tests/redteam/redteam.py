@@ -404,7 +404,7 @@ CASES = [
          "--b 0.3 --h 0.6 --tip-force 0,0,-1000)",
          model("cant", S("sections[0].b", 1e-8)),
          [Run("validate", 0),
-          Run("dem", 0, msg=r"(?i)total.*secant_damping", timeout=120,
+          Run("dem", 0, msg=r"(?is)total.*secant_damping", timeout=120,
               why="issue 13 (2.5): the total law is chosen automatically for Iy != Iz and said so in the log; "
                   "the load across the 1e-8 m width defeats Newton, the explicit fallback (R9) hangs the strip "
                   "like a cable, tip z = -1.2 m as the FEM"),
@@ -631,16 +631,23 @@ CASES = [
          runs("validate=0 dem=0"), parse_report("validate=0 / dem=0"), quick=True),
     Case("F09_output_interval_tiny", "output_interval 1e-12 s, duration 0.02 s",
          model("bend", S("analysis.output_interval", 1e-12)),
-         runs("validate=0 dem=0", dem=dict(timeout=30, prompt=10)), parse_report("validate=0 / dem=0"),
+         runs("validate=2 dem=0", validate=dict(msg=r"the FEM refuses it.*history rows"),
+              dem=dict(timeout=30, prompt=10)), parse_report("validate=0 / dem=0"),
          why="issue 13: tiny output intervals exit 0 promptly (here: within 10 s; 43 s in the report; stopped "
-             "at 30 s and counted SLOW)"),
+             "at 30 s and counted SLOW); validate runs the FEM's checks too, which refuse 2e10 interpolated "
+             "rows (exit 2, naming the smallest interval)"),
     Case("F10_vtk_interval_tiny", "vtk_interval 1e-12 s", model("bend", S("output", {"vtk_interval": 1e-12})),
-         runs("validate=0 dem=0", dem=dict(timeout=30, prompt=10)), parse_report("validate=0 / dem=0"),
+         runs("validate=2 dem=0", validate=dict(msg=r"the FEM refuses it.*VTK snapshots"),
+              dem=dict(timeout=30, prompt=10)), parse_report("validate=0 / dem=0"),
          why="issue 13: tiny VTK intervals exit 0 promptly (here: within 10 s; 51 s in the report; stopped at "
              "30 s and counted SLOW)"),
     Case("F11_duration_huge", "duration 1e9 s", model("bend", S("analysis.duration", 1e9)),
-         runs("validate=0 dem=0 fem=0", dem=dict(timeout=15, progress=PROGRESS),
-              fem=dict(timeout=15, progress=PROGRESS)),
+         [Run("validate", 2, msg=r"the FEM refuses it.*history rows"),
+          Run("dem", 0, timeout=15, progress=PROGRESS),
+          Run("fem", 2, msg=r"history rows", why="1e12 interpolated rows (the default interval duration/1000 is "
+              "capped by the model's 0.001 s): refused, naming the smallest interval"),
+          Run("fem", 0, timeout=15, progress=PROGRESS, sets=["--set", "analysis.output_interval=1e3"],
+              label="fem_sparse", why="with 1e6 rows it runs, printing a progress line")],
          parse_report("validate=0 / dem=TIMEOUT / fem=TIMEOUT"), long=True,
          why="long by nature: the runs are stopped at 15 s and must have printed a progress line by then "
              "(the FEM prints none at 475f249: MESSAGE)"),

@@ -430,3 +430,19 @@ TEST(ModelValidation, ModelFromJsonThrowsInputError) {
 }
 
 }  // namespace
+
+TEST(ModelValidation, ABadNodeIsReportedOnceNotAgainAsAnUnknownReference) {
+  // Red team D01/D02/D32: a node with a bad position, or a too short node list, was reported, and then every
+  // member, support and load naming it again as an "unknown node" (of "one of the 0 nodes").
+  json d = valid_doc();
+  d["nodes"][1]["xyz"] = {1, 0};
+  std::vector<Problem> problems = validate(d);
+  ASSERT_EQ(problems.size(), 1u) << problems.front().str();
+  EXPECT_EQ(problems.front().path, "nodes[1].xyz");
+  d = valid_doc();
+  d["nodes"] = json::array({{{"id", "A"}, {"xyz", {0, 0, 0}}}});
+  problems = validate(d);
+  EXPECT_TRUE(fails_at(d, "nodes", "at least 2"));
+  for (const Problem& p : problems) EXPECT_EQ(p.message.find("one of the 0 nodes"), std::string::npos) << p.str();
+  EXPECT_TRUE(fails_at(d, "members[0].nodes[1]", "\"B\""));  // B really is missing
+}

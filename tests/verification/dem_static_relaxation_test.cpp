@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -238,6 +239,16 @@ TEST(DemStaticRelaxation, NewtonFailureFallsBackToExplicitRelaxationAndHangsTheS
   // The residual tolerance 1e-6 of the load: the position to ~1e-5 of the length.
   EXPECT_NEAR(pos.at(2).get<double>(), -(L + P * L / EA), 1e-5);
   EXPECT_NEAR(pos.at(0).get<double>(), 0.0, 1e-4);
+}
+
+TEST(DemStaticRelaxation, AVanishingStiffnessFailsInsteadOfLoopingOnIncrementsBelowRoundOff) {
+  // Red team B03 (E = 1e-300 Pa): the load increments of R5 fell below the resolution of the load factor and
+  // Newton looped on them without counting an iteration (a hang). Now: the level fails, the fallback (R9)
+  // diverges at once, NumericalError within a second.
+  model::Model m = load("cantilever.json", {"materials[0].E=1e-300"});
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_THROW(run_dem(m, scratch_dir("e_tiny")), NumericalError);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);
 }
 
 TEST(DemStaticRelaxation, ProgramExitsWithStatusThreeWhenALevelDoesNotConverge) {
