@@ -218,10 +218,10 @@ def bend45(out, img, doc, golden):
     s11 = summary(out, "bend45_static/dem_p11", "dem")
     if s11:
         solver = s11.get("static_solver", "secant_damping")
-        w("DEM stable step of the 11-particle bend (D13, SI units): %.4g s; the static solution uses the %s static "
-          "solver (doc/theory.md R1-R8: %d %s in total, %.1f s wall).\n"
-          % (s11["dt_stable"], solver, s11["steps"],
-             "Newton iterations" if solver == "preconditioned" else "explicit steps", s11["wall_time_s"]))
+        w("The static solution of the 11-particle bend uses the %s static solver (doc/theory.md R1-R9: %d %s in "
+          "total, %.1f s wall).\n"
+          % (solver, s11["steps"], "Newton iterations" if solver == "preconditioned" else "explicit steps",
+             s11["wall_time_s"]))
 
 
 def dome_static(out, img, doc, golden):
@@ -639,6 +639,38 @@ def closing(doc):
     w("")
 
 
+def fem_time_steps(out, doc):
+    """The time step of every dynamic FEM reference run of the record (issue 13: never the output interval)."""
+    import glob
+    rows = []
+    for f in sorted(glob.glob(os.path.join(out, "**", "fem", "summary.json"), recursive=True)):
+        with open(f) as fh:
+            sm = json.load(fh)
+        dy = sm.get("dynamic")
+        if not dy:
+            continue
+        rows.append((os.path.relpath(os.path.dirname(os.path.dirname(f)), out), dy))
+    if not rows:
+        return
+    w = doc.append
+    w("## Time steps of the FEM reference runs\n")
+    w("The FEM's step comes from its own accuracy, never from the output interval (doc/theory.md F6): steps "
+      "h_cap / 2^j (h_cap = min(duration / 200, the record's dt)) chosen by the Zienkiewicz-Xie local error "
+      "estimate against `analysis.fem.time_tolerance` (unless the model gives a numeric `analysis.fem.dt`), "
+      "landing on every load breakpoint; the history rows are interpolated at k x output interval. From each "
+      "run's summary.json `dynamic` block:\n")
+    w("| run | rule | tolerance | cap [s] | smallest dt [s] | largest dt [s] | steps | rejected | Newton cuts | "
+      "output interval [s] |\n|---|---|---|---|---|---|---|---|---|---|")
+    for run, dy in rows:
+        tol = dy.get("time_tolerance")
+        w("| %s | %s | %s | %.4g | %.4g | %.4g | %d | %d | %d | %.4g |" % (
+            run, dy.get("dt_rule", "?"), "%.3g" % tol if isinstance(tol, (int, float)) else "-",
+            dy.get("dt_cap_s", float("nan")), dy.get("dt_min_s", float("nan")), dy.get("dt_max_s", float("nan")),
+            dy.get("steps", 0), dy.get("rejected_steps", 0), dy.get("newton_cuts", 0),
+            dy.get("output_interval_s", float("nan"))))
+    w("")
+
+
 def main(out, docpath, img):
     os.makedirs(img, exist_ok=True)
     doc, golden = [], []
@@ -653,6 +685,7 @@ def main(out, docpath, img):
     frame(out, img, doc, golden)
     bend45_dynamic(out, img, doc, golden)
     impact(out, img, doc, golden)
+    fem_time_steps(out, doc)
     closing(doc)
     import glob
     rows = []
