@@ -646,8 +646,10 @@ CASES = [
           Run("dem", 0, timeout=15, progress=PROGRESS),
           Run("fem", 2, msg=r"history rows", why="1e12 interpolated rows (the default interval duration/1000 is "
               "capped by the model's 0.001 s): refused, naming the smallest interval"),
-          Run("fem", 0, timeout=15, progress=PROGRESS, sets=["--set", "analysis.output_interval=1e3"],
-              label="fem_sparse", why="with 1e6 rows it runs, printing a progress line")],
+          Run("fem", 3, timeout=15, msg=r"below the floor.*time_tolerance", sets=["--set", "analysis.output_interval=1e3"],
+              label="fem_sparse", why="with 1e6 rows: the error control (F6) shares time_tolerance over the "
+              "whole 1e9 s, so the step after the load jump would be ~1e-6 s, 1e15 steps: it stops at once naming "
+              "the floor and the remedies (raise time_tolerance, give analysis.fem.dt)")],
          parse_report("validate=0 / dem=TIMEOUT / fem=TIMEOUT"), long=True,
          why="long by nature: the runs are stopped at 15 s and must have printed a progress line by then "
              "(the FEM prints none at 475f249: MESSAGE)"),
