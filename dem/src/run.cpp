@@ -31,6 +31,13 @@ using Clock = std::chrono::steady_clock;
 constexpr double kRunawayFactor = 1e6;
 /// Energy floor of the runaway guard [J] (a run with no input at all).
 constexpr double kRunawayFloor = 1e-9;
+/// Energy guard (D14 of the run): at every history row of a dynamic run, |W_ext - W_damp - (K + U)| over
+/// max(|W_ext|, K + U) above this stops the run (exit 3). The shipped dynamic models stay below 5e-4 over their
+/// runs (bend 4.7e-4, dome impact 4.4e-5, frame 2.3e-4); the total bond law on the undamped bend's step load
+/// passed 0.8 at t = 0.9 s with status "ok" before this guard (issue 13: a silently wrong result).
+constexpr double kEnergyBalanceLimit = 0.02;
+/// Steps before the energy guard looks (the first leapfrog half steps carry an O(dt) offset of K).
+constexpr long kEnergyGuardAfter = 20;
 /// Progress lines at most this often [s of wall time].
 constexpr double kProgressInterval = 5.0;
 
@@ -373,6 +380,26 @@ void run_dynamic(const model::Model& model, const Discretization& disc, System& 
     if (row_due) {
       out.history(t1, sys);
       hist_times.advance(t1, 1e-9 * dt);
+      if (n + 1 >= kEnergyGuardAfter) {
+        energy.strain = sys.strain_energy();
+        const double stored = energy.kinetic + energy.strain;
+        const double scale = std::max(std::abs(energy.external_work), stored);
+        const double err = scale > kRunawayFloor
+                               ? std::abs(energy.external_work - energy.damping - stored) / scale
+                               : 0.0;
+        if (err > kEnergyBalanceLimit) {
+          summary["time_reached_s"] = t1;
+          throw NumericalError(
+              "DEM energy balance violated at t = " + sci(t1) + " s, step " + std::to_string(n + 1) +
+              ": |W_ext - W_damping - (K + U)| / max(|W_ext|, K + U) = " + sci(err) + " > " +
+              sci(kEnergyBalanceLimit) + " (external work " + sci(energy.external_work) + " J, damping " +
+              sci(energy.damping) + " J, kinetic " + sci(energy.kinetic) + " J, strain " + sci(energy.strain) +
+              " J): the particles gained or lost energy the loads did not put in, so the results from here on "
+              "cannot be trusted (the rows so far are written; seen with the " +
+              std::string(sys.total_law ? "total" : "incremental") +
+              " bond law at large relative rotations of long undamped runs)");
+        }
+      }
     }
     if (vtk_times.due(t1, 1e-9 * dt)) {
       out.snapshot(t1, sys);

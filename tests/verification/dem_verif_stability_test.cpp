@@ -18,6 +18,7 @@
 
 #include "dem_verif_models.h"
 #include "dem_verif_reference.h"
+#include "model/reader.h"
 
 namespace memdem::dem_verif {
 namespace {
@@ -242,6 +243,28 @@ TEST(DemVerifFailure, ProgramExitsWithStatusThreeOnRefusedDtAndBlowUp) {
                     std::string("--set analysis.dt=") + buf + " --set analysis.dem.allow_unstable_dt=true"),
             3);
   EXPECT_NO_THROW(read_history(dir / "blowup" / "dem" / "history.csv"));
+}
+
+TEST(DemVerifFailure, EnergyCreatedByTheBondLawStopsTheRunInsteadOfEndingOk) {
+  // Found while closing issue 13: the undamped step load of data/models/bend45_dynamic.json with the total
+  // bond law gains energy the load did not put in (balance error 0.81 at t = 0.9 s, 0.87 at 1.2 s) and ended
+  // with status "ok"; it diverged only at 1.4-1.8 s, whatever dt_safety. The energy guard stops it (exit 3)
+  // at the first history row past 2 %, naming the balance; the incremental law's run stays at 5e-5.
+  const std::filesystem::path file = std::filesystem::path(MEMDEM_SOURCE_DIR) / "data/models/bend45_dynamic.json";
+  model::Model m = model::load_model(file, {model::parse_override("analysis.duration=0.9"),
+                                            model::parse_override("discretization.dem.bond_law=\"total\"")});
+  std::string what;
+  try {
+    run_dem(m, scratch_dir("energy_total"));
+    ADD_FAILURE() << "the total law's energy gain went unnoticed";
+  } catch (const NumericalError& e) {
+    what = e.what();
+  }
+  std::printf("[energy] %s\n", what.c_str());
+  EXPECT_TRUE(std::regex_search(what, std::regex("energy balance violated at t = [0-9.e+-]+ s"))) << what;
+  model::Model inc = model::load_model(file, {model::parse_override("analysis.duration=0.9")});
+  const nlohmann::json s = run_dem(inc, scratch_dir("energy_incremental"));
+  EXPECT_LT(s.at("energy").at("balance_error").get<double>(), 1e-3);
 }
 
 }  // namespace
