@@ -1444,7 +1444,9 @@ class Faults:
         argv = [solver, str(model)] + sum((["--set", s] for s in sets), []) + ["-o", str(out)]
         p = self.popen(argv, fid)
         hist = out / solver / "history.csv"
-        started = wait_for(lambda: hist.exists() and hist.read_bytes().count(b"\n") >= rows_before + 1, 180)
+        # (stop waiting as soon as the run ended: a model it refused writes no rows)
+        started = wait_for(lambda: p.poll() is not None or
+                           (hist.exists() and hist.read_bytes().count(b"\n") >= rows_before + 1), 180)
         time.sleep(1.0)
         if p.poll() is not None:
             self.finish(p, 1)
@@ -1533,7 +1535,7 @@ class Faults:
         out = self.dir / fid
         a = self.popen(["dem", str(frame), "--set", "analysis.duration=3", "-o", str(out)], fid + "_A")
         hist = out / "dem" / "history.csv"
-        wait_for(lambda: hist.exists() and hist.stat().st_size > 0, 180)
+        wait_for(lambda: a.poll() is not None or (hist.exists() and hist.stat().st_size > 0), 180)
         b = self.popen(["dem", str(frame), "--set", "analysis.duration=3", "--set", "damping.alpha=0", "-o",
                         str(out)], fid + "_B")
         rb, hb = self.finish(b, 240)
