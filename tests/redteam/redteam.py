@@ -899,7 +899,7 @@ CASES = [
          gm_file("gm_fortran.dat", "0.0D+00 0.5D-01 -0.1D+00 0.15D+00 -0.1D+00 0.5D-01 -0.2D-01 0.0D+00\n"),
          runs("validate=0 dem=0"), parse_report("validate=0 / dem=0")),
     Case("I29_gm_huge_peak", "target_peak 1e6 g", gm_case(drop_scale, S("ground_motion.target_peak", 1e6)),
-         runs("validate=0 dem=3", dem=dict(msg=r"(?i)diverged")), parse_report("validate=0 / dem=3"), quick=True),
+         runs("validate=0 dem=3", dem=dict(msg=r"(?i)diverged|energy balance violated")), parse_report("validate=0 / dem=3"), quick=True),
     Case("I30_gm_binary", "binary record", gm_file("gm_bin.dat", bytes(range(10)) + b"\n"),
          runs("validate=2", validate=dict(msg=r"ground_motion\.file")), parse_report("validate=2")),
 
