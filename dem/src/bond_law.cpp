@@ -46,6 +46,42 @@ inline Eigen::Vector3d log_unit(const Quat& q) {
   return (sgn * 2.0 * std::atan2(s, sgn * q.w) / s) * q.v;
 }
 
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+/// Right Jacobian of SO(3), exp(v + dv) = exp(v) exp(J_r(v) dv) to first order.
+inline Eigen::Matrix3d right_jacobian(const Eigen::Vector3d& v) {
+  const double a2 = v.squaredNorm();
+  const Eigen::Matrix3d S = skew(v);
+  double c1, c2;  // (1 - cos a)/a^2, (a - sin a)/a^3
+  if (a2 < 1e-8) {
+    c1 = 0.5 - a2 / 24.0;
+    c2 = 1.0 / 6.0 - a2 / 120.0;
+  } else {
+    const double a = std::sqrt(a2);
+    c1 = (1.0 - std::cos(a)) / a2;
+    c2 = (a - std::sin(a)) / (a2 * a);
+  }
+  return Eigen::Matrix3d::Identity() - c1 * S + c2 * S * S;
+}
+
+/// Its inverse: dv = J_r^-1(v) dphi for exp(v + dv) = exp(v) exp(dphi).
+inline Eigen::Matrix3d right_jacobian_inverse(const Eigen::Vector3d& v) {
+  const double a2 = v.squaredNorm();
+  const Eigen::Matrix3d S = skew(v);
+  double c;  // 1/a^2 - (1 + cos a)/(2 a sin a)
+  if (a2 < 1e-8) {
+    c = 1.0 / 12.0 + a2 / 720.0;
+  } else {
+    const double a = std::sqrt(a2);
+    c = 1.0 / a2 - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
+  }
+  return Eigen::Matrix3d::Identity() + 0.5 * S + c * S * S;
+}
+
 /// |d| - L0 for d = d0 + du without cancellation: (2 d0.du + |du|^2) / (|d| + L0).
 inline double extension(const Eigen::Vector3d& d0, const Eigen::Vector3d& du, double len, double L0) {
   return (2.0 * d0.dot(du) + du.squaredNorm()) / (len + L0);
@@ -204,9 +240,28 @@ void total_bond_loads(const BondSet& bonds, const Eigen::Matrix3Xd& x0, const Ei
     const double N = Kn * extension(k.d0, k.du, k.len, bonds.L0(b));
     const double Fy = -Ksy * k.dl.y(), Fz = -Ksz * k.dl.z();
     const double Mx = -kt * k.th.x(), My = -kby * k.th.y(), Mz = -kbz * k.th.z();
-    // Global force and couple on B: F_m (0, Fy, Fz) and F_m (Mx, My, Mz), F_m = R(r) E0.
+    // Global force on B: -N n + F_m (0, Fy, Fz), F_m = R(r) E0.
     out.f_b.col(b) = -N * k.n + rotate(k.r, k.sr, Fy * E0.col(1) + Fz * E0.col(2));
-    out.m_b.col(b) = rotate(k.r, k.sr, Mx * E0.col(0) + My * E0.col(1) + Mz * E0.col(2));
+    // Torques: the exact derivatives of the strain energy U = 1/2 (K_n e^2 + K_s |dl_yz|^2 + th^T K_r th)
+    // with respect to the particles' spins (D9), so that the law is conservative at any relative rotation.
+    // With R_p' = R_p E0, th = log(R_A'^T R_B') and F_m = R_A' exp(th/2): a spin psi_B (body components of B)
+    // changes th by J_r^-1(th) psi_B and the mean frame by G psi_B / 2, G = J_r(th/2) J_r^-1(th), so
+    //   T_B = -R_B' (J_r^-T(th) K_r th + G^T (D x f_s) / 2),  D = F_m^T d, f_s = (0, Fy, Fz),
+    // and T_A = -T_B - d x f_B (the energy does not change under a rigid rotation). The couple stored for B
+    // is T_B + d x f_B / 2 (bond_torques adds the arms -d/2 x f_B to it and to its opposite). To first order
+    // in th this is F_m (Mx, My, Mz), the form of 475f249, whose O(th) error made the law gain energy in
+    // dynamics when K_r is not isotropic or the bond shears (0.81 of the input on the undamped bend).
+    {
+      const Eigen::Vector3d m_loc(-Mx, -My, -Mz);  // K_r th
+      const Eigen::Vector3d D = k.dl + Eigen::Vector3d(bonds.L0(b), 0.0, 0.0);
+      const Eigen::Vector3d c = D.cross(Eigen::Vector3d(0.0, Fy, Fz));
+      const Eigen::Matrix3d Jinv = right_jacobian_inverse(k.th);
+      const Eigen::Matrix3d G = right_jacobian(0.5 * k.th) * Jinv;
+      const Eigen::Vector3d t_loc = Jinv.transpose() * m_loc + 0.5 * (G.transpose() * c);
+      const Eigen::Quaterniond& qb = q[static_cast<std::size_t>(bonds.ends(1, b))];
+      const Eigen::Vector3d t_b = -(qb * (E0 * t_loc));
+      out.m_b.col(b) = t_b + 0.5 * k.d.cross(out.f_b.col(b));
+    }
     if (beta_over_dt > 0) {
       // (D12) dashpots beta K on the bond's own deformation rates.
       Eigen::Matrix<double, 6, 1> def;

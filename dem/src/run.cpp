@@ -33,8 +33,9 @@ constexpr double kRunawayFactor = 1e6;
 constexpr double kRunawayFloor = 1e-9;
 /// Energy guard (D14 of the run): at every history row of a dynamic run, |W_ext - W_damp - (K + U)| over
 /// max(|W_ext|, K + U) above this stops the run (exit 3). The shipped dynamic models stay below 5e-4 over their
-/// runs (bend 4.7e-4, dome impact 4.4e-5, frame 2.3e-4); the total bond law on the undamped bend's step load
-/// passed 0.8 at t = 0.9 s with status "ok" before this guard (issue 13: a silently wrong result).
+/// runs (bend 4.7e-4, dome impact 4.4e-5, frame 2.3e-4); the total bond law's torques, exact only to first
+/// order before issue 13, made the undamped bend's step load gain 0.81 of its input by t = 0.9 s with status
+/// "ok" (a silently wrong result, now fixed in D9; the guard stays for whatever else might).
 constexpr double kEnergyBalanceLimit = 0.02;
 /// Steps before the energy guard looks (the first leapfrog half steps carry an O(dt) offset of K).
 constexpr long kEnergyGuardAfter = 20;
@@ -395,9 +396,8 @@ void run_dynamic(const model::Model& model, const Discretization& disc, System& 
               sci(kEnergyBalanceLimit) + " (external work " + sci(energy.external_work) + " J, damping " +
               sci(energy.damping) + " J, kinetic " + sci(energy.kinetic) + " J, strain " + sci(energy.strain) +
               " J): the particles gained or lost energy the loads did not put in, so the results from here on "
-              "cannot be trusted (the rows so far are written; seen with the " +
-              std::string(sys.total_law ? "total" : "incremental") +
-              " bond law at large relative rotations of long undamped runs)");
+              "cannot be trusted (the rows so far are written; a step above the stable limit, or an instability "
+              "of the " + std::string(sys.total_law ? "total" : "incremental") + " bond law?)");
         }
       }
     }

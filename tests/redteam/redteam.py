@@ -644,9 +644,9 @@ CASES = [
     Case("F11_duration_huge", "duration 1e9 s", model("bend", S("analysis.duration", 1e9)),
          [Run("validate", 2, msg=r"the FEM refuses it.*history rows"),
           Run("dem", 0, timeout=6, progress=PROGRESS,
-              why="stopped at 6 s with a progress line. Found here, left for its own issue: this undamped step "
-                  "load diverges (exit 3, runaway kinetic energy) at t = 57 s with the incremental law and at "
-                  "t = 1.4-1.8 s with the total law whatever dt_safety (0.8, 0.5, 0.3)"),
+              why="stopped at 6 s with a progress line. Found here: this undamped step load diverged at "
+                  "t = 1.4-1.8 s with the total law (fixed: D9's exact torques) and diverges at t = 57 s with "
+                  "the incremental law (open)"),
           Run("fem", 2, msg=r"history rows", why="1e12 interpolated rows (the default interval duration/1000 is "
               "capped by the model's 0.001 s): refused, naming the smallest interval"),
           Run("fem", 3, timeout=15, msg=r"below the floor.*time_tolerance", sets=["--set", "analysis.output_interval=1e3"],

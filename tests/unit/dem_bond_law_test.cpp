@@ -313,3 +313,65 @@ TEST(BondLaw, LoadsAreInEquilibrium) {
 }
 
 }  // namespace
+
+namespace {
+
+/// Strain energy (D9) of the single bond at displacements x and rotations q, and its loads there.
+double total_energy(const Discretization& d, const Eigen::Matrix3Xd& x, const std::vector<Eigen::Quaterniond>& q) {
+  BondState st;
+  st.reset(d.bonds, d.particles.x0);
+  BondLoads out;
+  out.resize(1);
+  const auto r = memdem::dem::bond_resultants(d.bonds, d.particles.x0, st, out, x, q, true, 0);
+  return memdem::dem::bond_strain_energy(d.bonds, r, 0);
+}
+
+void check_total_law_is_conservative(bool unsymmetric, double rotation) {
+  const Model m = one_bond_model(true, true, unsymmetric);
+  const Discretization d = memdem::dem::discretize(m);
+  const double L = d.bonds.L0(0);
+  // A deformed state: both ends displaced and turned by `rotation` rad about skew axes (relative rotation
+  // ~rotation, with bending, twist, shear and stretch).
+  Eigen::Matrix3Xd x = Eigen::Matrix3Xd::Zero(3, 2);
+  x.col(1) = Eigen::Vector3d(0.01, -0.02, 0.015) * L;
+  std::vector<Eigen::Quaterniond> q{memdem::dem::quaternion_exp(rotation * Eigen::Vector3d(0.3, -0.5, 0.8)),
+                                    memdem::dem::quaternion_exp(rotation * Eigen::Vector3d(-0.7, 0.4, 0.2))};
+  BondState st;
+  st.reset(d.bonds, d.particles.x0);
+  BondLoads out;
+  out.resize(1);
+  memdem::dem::total_bond_loads(d.bonds, d.particles.x0, x, q, 0.0, st, out, 0, 1);
+  Eigen::Matrix<double, 12, 1> g;  // loads on A then B (force, torque), global
+  g << -out.f_b.col(0), torque_a(out, st), out.f_b.col(0), torque_b(out, st);
+  // -dU: translations x_p += h e_i; rotations q_p <- exp(h e_i) q_p (a spatial spin, the work conjugate of a
+  // global torque).
+  Eigen::Matrix<double, 12, 1> grad;
+  for (int j = 0; j < 12; ++j) {
+    const int p = j / 6, c = j % 6;
+    const double h = c < 3 ? 1e-7 * L : 1e-7;
+    auto energy_at = [&](double s) {
+      Eigen::Matrix3Xd xs = x;
+      std::vector<Eigen::Quaterniond> qs = q;
+      if (c < 3)
+        xs(c, p) += s;
+      else
+        qs[static_cast<std::size_t>(p)] = memdem::dem::quaternion_exp(s * Eigen::Vector3d::Unit(c - 3)) * q[p];
+      return total_energy(d, xs, qs);
+    };
+    grad(j) = -(energy_at(h) - energy_at(-h)) / (2 * h);
+  }
+  const double fscale = std::max(g.segment<3>(0).norm(), 1e-30), tscale = std::max(
+      {g.segment<3>(3).norm(), g.segment<3>(9).norm(), fscale * L});
+  for (int j = 0; j < 12; ++j)
+    EXPECT_NEAR(g(j), grad(j), 1e-6 * ((j % 6) < 3 ? fscale : tscale))
+        << "component " << j << " (unsymmetric " << unsymmetric << ", rotation " << rotation << ")";
+}
+
+}  // namespace
+
+TEST(BondLaw, TotalLawLoadsAreTheGradientOfItsStrainEnergy) {
+  // A conservative law (no energy made by a closed path): the loads D9 applies are -dU of the strain energy
+  // it reports, at small and at large rotation, for equal and unequal Iy, Iz.
+  for (bool unsym : {false, true})
+    for (double rot : {0.01, 0.3}) check_total_law_is_conservative(unsym, rot);
+}

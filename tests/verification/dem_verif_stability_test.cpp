@@ -245,26 +245,44 @@ TEST(DemVerifFailure, ProgramExitsWithStatusThreeOnRefusedDtAndBlowUp) {
   EXPECT_NO_THROW(read_history(dir / "blowup" / "dem" / "history.csv"));
 }
 
-TEST(DemVerifFailure, EnergyCreatedByTheBondLawStopsTheRunInsteadOfEndingOk) {
-  // Found while closing issue 13: the undamped step load of data/models/bend45_dynamic.json with the total
-  // bond law gains energy the load did not put in (balance error 0.81 at t = 0.9 s, 0.87 at 1.2 s) and ended
-  // with status "ok"; it diverged only at 1.4-1.8 s, whatever dt_safety. The energy guard stops it (exit 3)
-  // at the first history row past 2 %, naming the balance; the incremental law's run stays at 5e-5.
+TEST(DemVerifBondLawEnergy, TheTotalLawConservesEnergyOnTheUndampedBendOverTenSeconds) {
+  // Found while closing issue 13: the torques of the total law (D9) were the energy's derivatives only to
+  // first order in the relative rotation, and the undamped step load of data/models/bend45_dynamic.json with
+  // it gained energy the load did not put in (balance error 0.81 at t = 0.9 s, status "ok") and diverged at
+  // t = 1.4-1.8 s whatever dt_safety. With the exact derivatives its balance error stays at 1.4e-4 over 10 s
+  // (the incremental law: 2.1e-4).
   const std::filesystem::path file = std::filesystem::path(MEMDEM_SOURCE_DIR) / "data/models/bend45_dynamic.json";
-  model::Model m = model::load_model(file, {model::parse_override("analysis.duration=0.9"),
+  model::Model m = model::load_model(file, {model::parse_override("analysis.duration=10"),
+                                            model::parse_override("analysis.output_interval=0.01"),
                                             model::parse_override("discretization.dem.bond_law=\"total\"")});
+  const nlohmann::json s = run_dem(m, scratch_dir("energy_total"));
+  const double err = s.at("energy").at("balance_error").get<double>();
+  std::printf("[energy] total law, 10 s: balance error %.3e\n", err);
+  EXPECT_LT(err, 1e-3);
+}
+
+TEST(DemVerifFailure, AnEnergyBalanceOffByTwoPercentStopsTheRunNamingTheEnergies) {
+  // The guard (D14) against any energy the particles gain or lose unaccounted: with a step 5 % above the
+  // stable limit (allowed explicitly) the unstable mode grows from round-off; the balance guard stops the run
+  // at the first row past 2 %, rows before the runaway guard (kinetic energy 1e6 x the input) would.
+  StepCase sc = make_step_case();
+  const double T1 = 2 * kPi / sc.omega1;
+  model::Model probe = sc.m;
+  set_dynamic(probe, T1 / 100, T1 / 100);
+  const double dt_stable = run_dem(probe, scratch_dir("probe_energy")).at("dt_stable").get<double>();
+  model::Model m = sc.m;
+  m.analysis.dem.allow_unstable_dt = true;
+  set_dynamic(m, 200 * T1, 1.05 * dt_stable, 1.05 * dt_stable);  // a row (and a look) every step
   std::string what;
   try {
-    run_dem(m, scratch_dir("energy_total"));
-    ADD_FAILURE() << "the total law's energy gain went unnoticed";
+    run_dem(m, scratch_dir("energy_guard"));
+    ADD_FAILURE() << "a step above the stable limit ran 200 periods without a NumericalError";
   } catch (const NumericalError& e) {
     what = e.what();
   }
   std::printf("[energy] %s\n", what.c_str());
   EXPECT_TRUE(std::regex_search(what, std::regex("energy balance violated at t = [0-9.e+-]+ s"))) << what;
-  model::Model inc = model::load_model(file, {model::parse_override("analysis.duration=0.9")});
-  const nlohmann::json s = run_dem(inc, scratch_dir("energy_incremental"));
-  EXPECT_LT(s.at("energy").at("balance_error").get<double>(), 1e-3);
+  EXPECT_TRUE(std::regex_search(what, std::regex("kinetic [0-9.e+-]+ J, strain"))) << what;
 }
 
 }  // namespace
