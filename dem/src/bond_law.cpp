@@ -46,40 +46,36 @@ inline Eigen::Vector3d log_unit(const Quat& q) {
   return (sgn * 2.0 * std::atan2(s, sgn * q.w) / s) * q.v;
 }
 
-inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-
-/// Right Jacobian of SO(3), exp(v + dv) = exp(v) exp(J_r(v) dv) to first order.
-inline Eigen::Matrix3d right_jacobian(const Eigen::Vector3d& v) {
-  const double a2 = v.squaredNorm();
-  const Eigen::Matrix3d S = skew(v);
-  double c1, c2;  // (1 - cos a)/a^2, (a - sin a)/a^3
-  if (a2 < 1e-8) {
-    c1 = 0.5 - a2 / 24.0;
-    c2 = 1.0 / 6.0 - a2 / 120.0;
+/// J_r(h)^T w for the right Jacobian of SO(3) at h (exp(h + dh) = exp(h) exp(J_r(h) dh)), |h| = b, from
+/// cos b and sin b (no trigonometric call: both come from the relative quaternion).
+inline Eigen::Vector3d right_jacobian_t(const Eigen::Vector3d& h, double cos_b, double sin_b, const Eigen::Vector3d& w) {
+  const double b2 = h.squaredNorm();
+  double c1, c2;  // (1 - cos b)/b^2, (b - sin b)/b^3
+  if (b2 < 1e-8) {
+    c1 = 0.5 - b2 / 24.0;
+    c2 = 1.0 / 6.0 - b2 / 120.0;
   } else {
-    const double a = std::sqrt(a2);
-    c1 = (1.0 - std::cos(a)) / a2;
-    c2 = (a - std::sin(a)) / (a2 * a);
+    const double bn = std::sqrt(b2);
+    c1 = (1.0 - cos_b) / b2;
+    c2 = (bn - sin_b) / (b2 * bn);
   }
-  return Eigen::Matrix3d::Identity() - c1 * S + c2 * S * S;
+  const Eigen::Vector3d hw = h.cross(w);
+  return w + c1 * hw + c2 * h.cross(hw);
 }
 
-/// Its inverse: dv = J_r^-1(v) dphi for exp(v + dv) = exp(v) exp(dphi).
-inline Eigen::Matrix3d right_jacobian_inverse(const Eigen::Vector3d& v) {
+/// J_r(v)^-T w, |v| = a, from cos(a/2) and sin(a/2): J_r^-1 = I + S/2 + (1/a^2 - (1 + cos a)/(2 a sin a)) S^2.
+inline Eigen::Vector3d right_jacobian_inverse_t(const Eigen::Vector3d& v, double cos_half, double sin_half,
+                                                const Eigen::Vector3d& w) {
   const double a2 = v.squaredNorm();
-  const Eigen::Matrix3d S = skew(v);
-  double c;  // 1/a^2 - (1 + cos a)/(2 a sin a)
+  double c;
   if (a2 < 1e-8) {
     c = 1.0 / 12.0 + a2 / 720.0;
   } else {
-    const double a = std::sqrt(a2);
-    c = 1.0 / a2 - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
+    // (1 + cos a)/(2 a sin a) = cos(a/2) / (2 a sin(a/2))
+    c = 1.0 / a2 - cos_half / (2.0 * std::sqrt(a2) * sin_half);
   }
-  return Eigen::Matrix3d::Identity() + 0.5 * S + c * S * S;
+  const Eigen::Vector3d vw = v.cross(w);
+  return w - 0.5 * vw + c * v.cross(vw);
 }
 
 /// |d| - L0 for d = d0 + du without cancellation: (2 d0.du + |du|^2) / (|d| + L0).
@@ -94,6 +90,7 @@ struct TotalKinematics {
   Eigen::Vector3d d, d0, du, n;
   double len;
   Eigen::Vector3d dl, th;
+  double cos_half, sin_half;  ///< of the relative rotation's angle |th| (shorter rotation)
   Quat r;
   double sr;
 };
@@ -110,7 +107,13 @@ inline TotalKinematics total_kinematics(const BondSet& bonds, const Eigen::Matri
   // E0^T rotvec(q_A^* q_B). Mean frame F_m = R(r) E0, r the geodesic mean of q_A, q_B.
   const Quat e0 = quat(bonds.frame0_q(b));  // E0 (unit)
   const Quat qa = quat(q[static_cast<std::size_t>(ia)]), qb = quat(q[static_cast<std::size_t>(ib)]);
-  k.th = rotate(conj(e0), 2.0, log_unit(mul(conj(qa), qb)));
+  const Quat rel = mul(conj(qa), qb);
+  k.th = rotate(conj(e0), 2.0, log_unit(rel));
+  {
+    const double inv = 1.0 / std::sqrt(norm2(rel));
+    k.cos_half = std::abs(rel.w) * inv;
+    k.sin_half = rel.v.norm() * inv;
+  }
   k.r = geodesic_mean(qa, qb);
   k.sr = 2.0 / norm2(k.r);
   // dl = E0^T (R(r)^T d - d0) = E0^T (du + (R(r)^T - 1) d): no L0-sized intermediates (their round-off,
@@ -255,9 +258,10 @@ void total_bond_loads(const BondSet& bonds, const Eigen::Matrix3Xd& x0, const Ei
       const Eigen::Vector3d m_loc(-Mx, -My, -Mz);  // K_r th
       const Eigen::Vector3d D = k.dl + Eigen::Vector3d(bonds.L0(b), 0.0, 0.0);
       const Eigen::Vector3d c = D.cross(Eigen::Vector3d(0.0, Fy, Fz));
-      const Eigen::Matrix3d Jinv = right_jacobian_inverse(k.th);
-      const Eigen::Matrix3d G = right_jacobian(0.5 * k.th) * Jinv;
-      const Eigen::Vector3d t_loc = Jinv.transpose() * m_loc + 0.5 * (G.transpose() * c);
+      // t = J_r^-T(th) (m + J_r(th/2)^T c / 2), G^T = J_r^-T(th) J_r(th/2)^T; cos and sin of |th|/2 come
+      // from the relative quaternion.
+      const Eigen::Vector3d u_loc = m_loc + 0.5 * right_jacobian_t(0.5 * k.th, k.cos_half, k.sin_half, c);
+      const Eigen::Vector3d t_loc = right_jacobian_inverse_t(k.th, k.cos_half, k.sin_half, u_loc);
       const Eigen::Quaterniond& qb = q[static_cast<std::size_t>(bonds.ends(1, b))];
       const Eigen::Vector3d t_b = -(qb * (E0 * t_loc));
       out.m_b.col(b) = t_b + 0.5 * k.d.cross(out.f_b.col(b));
