@@ -625,6 +625,14 @@ StaticLevel StaticRelaxation::relax_preconditioned(double target) {
       zref_angle_ = -1;
     }
   };
+  // An increment (new or cut) starts at load factor lambda: its residual, fresh Newton counters.
+  auto begin_increment = [&] {
+    set_load(lambda);
+    increment_iterations = 0;
+    eta = kForcingMax;
+    res = relative(evaluate(r_));
+    ++lv.evaluations;
+  };
   refactor_if_rotated();
   Progress progress;
   while (true) {
@@ -667,12 +675,8 @@ StaticLevel StaticRelaxation::relax_preconditioned(double target) {
       n_sub_ = incremental()
                    ? std::max(1, static_cast<int>(std::ceil(std::min(need, theta) / options_.substep_angle)))
                    : 1;
-      set_load(lambda);
       ++lv.load_increments;
-      increment_iterations = 0;
-      eta = kForcingMax;
-      res = relative(evaluate(r_));
-      ++lv.evaluations;
+      begin_increment();
       spdlog::debug("dem static: load increment to factor {} (target {})", lambda, target);
       continue;
     }
@@ -742,12 +746,8 @@ StaticLevel StaticRelaxation::relax_preconditioned(double target) {
       external_work_ = work_at_start;
       lambda = increment_start + dl;
       theta /= 4;
-      set_load(lambda);
       ++lv.load_cuts;
-      increment_iterations = 0;
-      eta = kForcingMax;
-      res = relative(evaluate(r_));
-      ++lv.evaluations;
+      begin_increment();
       factor_stiffness();
       zref_angle_ = -1;
       slow_krylov = false;

@@ -177,6 +177,19 @@ Override parse_override(const std::string& argument) {
   return o;
 }
 
+namespace {
+
+/// "line L, column C" (both from 1) of byte `pos` of `text`.
+std::string line_column(const std::string& text, std::size_t pos) {
+  const auto end = text.begin() + static_cast<std::ptrdiff_t>(std::min(pos, text.size()));
+  const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), end, '\n'));
+  const std::size_t bol = pos == 0 ? std::string::npos : text.rfind('\n', pos - 1);
+  return "line " + std::to_string(line) + ", column " +
+         std::to_string(pos - (bol == std::string::npos ? 0 : bol + 1) + 1);
+}
+
+}  // namespace
+
 nlohmann::json read_model_json(const std::filesystem::path& file, const std::vector<Override>& overrides) {
   const std::string name = file.string();
   std::error_code ec;
@@ -191,16 +204,7 @@ nlohmann::json read_model_json(const std::filesystem::path& file, const std::vec
   const std::string text = ss.str();
   // A NUL byte ends nlohmann's input ("unexpected end of input" at column 1 for a binary file): say what it is.
   if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
-    std::size_t line = 1, column = 1;
-    for (std::size_t k = 0; k < nul; ++k) {
-      if (text[k] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
-    }
-    throw InputError(name, "line " + std::to_string(line) + ", column " + std::to_string(column),
+    throw InputError(name, line_column(text, nul),
                      "the file is not JSON text: a NUL byte at byte offset " + std::to_string(nul) +
                          " (a binary file? expected a UTF-8 JSON model file)");
   }
@@ -211,21 +215,11 @@ nlohmann::json read_model_json(const std::filesystem::path& file, const std::vec
     throw InputError(name, "", too_deep_message(e));
   } catch (const json::parse_error& e) {
     // e.byte is the 1-based position of the offending character: report line and column.
-    std::size_t line = 1, column = 1;
-    const std::size_t upto = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
-    for (std::size_t k = 0; k < upto; ++k) {
-      if (text[k] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
-    }
+    const std::string where = line_column(text, std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size()));
     std::string what = e.what();
     const std::size_t colon = what.find(": ", what.find("parse error"));
     if (colon != std::string::npos) what = what.substr(colon + 2);
-    throw InputError(name, "line " + std::to_string(line) + ", column " + std::to_string(column),
-                     "JSON syntax error: " + what);
+    throw InputError(name, where, "JSON syntax error: " + what);
   } catch (const json::exception& e) {
     // e.g. out_of_range 406, a number literal beyond double range (1e400): no position, find the literal.
     std::string what = e.what();
@@ -235,12 +229,7 @@ nlohmann::json read_model_json(const std::filesystem::path& file, const std::vec
     const std::size_t q1 = what.find('\''), q2 = what.rfind('\'');
     if (q1 != std::string::npos && q2 > q1) {
       const std::size_t pos = text.find(what.substr(q1 + 1, q2 - q1 - 1));
-      if (pos != std::string::npos) {
-        const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + pos, '\n'));
-        const std::size_t bol = text.rfind('\n', pos);
-        where = "line " + std::to_string(line) + ", column " +
-                std::to_string(pos - (bol == std::string::npos ? 0 : bol + 1) + 1);
-      }
+      if (pos != std::string::npos) where = line_column(text, pos);
     }
     throw InputError(name, where, "JSON error: " + what + " (expected finite numbers within double range)");
   }

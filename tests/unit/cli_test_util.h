@@ -9,19 +9,14 @@
 #include <sstream>
 #include <string>
 
+#include "test_files.h"
+
 namespace memdem::testing {
 
 struct ProgramResult {
   int status = -1;
   std::string out, err;
 };
-
-inline std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 /// Runs `memdem ARGS` in `dir` (created if needed) with MEMDEM_DATA_PATH pointing at the shared ground motions.
 inline ProgramResult run_memdem(const std::string& args, const std::filesystem::path& dir) {

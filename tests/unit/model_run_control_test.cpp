@@ -15,33 +15,16 @@
 #include "model/errors.h"
 #include "model/run_control.h"
 #include "model/writers.h"
+#include "test_files.h"
 
 namespace fs = std::filesystem;
 using memdem::model::OutputSchedule;
 using memdem::model::RunFolder;
+using memdem::testing::read_text;
 
 namespace {
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class RunFolderTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("memdem_rc_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path dir_;
-};
+class RunFolderTest : public memdem::testing::TempDirTest {};
 
 /// Counts the outputs a schedule asks for over n steps of size dt up to the end time.
 long count_outputs(double interval, double dt, long n) {

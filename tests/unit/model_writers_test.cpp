@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "model/writers.h"
+#include "test_files.h"
 
 namespace fs = std::filesystem;
 using memdem::model::HistoryWriter;
@@ -36,12 +37,7 @@ using memdem::model::VtkSeriesWriter;
 
 namespace {
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using memdem::testing::read_text;
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
@@ -68,19 +64,7 @@ std::vector<double> tricky_doubles() {
           123456789.12345679};
 }
 
-class WriterFiles : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("memdem_wr_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path dir_;
-};
+class WriterFiles : public memdem::testing::TempDirTest {};
 
 }  // namespace
 

@@ -51,6 +51,14 @@ StepCase make_step_case() {
   return sc;
 }
 
+/// The stable step the DEM reports (summary dt_stable) for the step case, from a run of T1 / 100.
+double reported_stable_step(const StepCase& sc, const char* scratch) {
+  model::Model probe = sc.m;
+  const double T1 = 2 * kPi / sc.omega1;
+  set_dynamic(probe, T1 / 100, T1 / 100);
+  return run_dem(probe, scratch_dir(scratch)).at("dt_stable").get<double>();
+}
+
 /// Growth of the vibration amplitude allowed over the run for "stable": the mode-shaped step load gives a
 /// constant amplitude up to sampling (T1/400: 3e-5) and the small out-of-mode content of the DEM.
 constexpr double kNoGrowth = 1e-2;
@@ -126,10 +134,7 @@ constexpr int kStepsToDiverge = 2000;
 
 TEST(DemVerifStability, TenPercentAboveTheReportedLimitDiverges) {
   StepCase sc = make_step_case();
-  const double T1 = 2 * kPi / sc.omega1;
-  model::Model probe = sc.m;
-  set_dynamic(probe, T1 / 100, T1 / 100);
-  const double dt_stable = run_dem(probe, scratch_dir("probe_sharp")).at("dt_stable").get<double>();
+  const double dt_stable = reported_stable_step(sc, "probe_sharp");
   model::Model m = sc.m;
   m.analysis.dem.allow_unstable_dt = true;
   const double dt = 1.1 * dt_stable;
@@ -149,9 +154,7 @@ TEST(DemVerifStability, TenPercentAboveTheReportedLimitDiverges) {
 TEST(DemVerifFailure, BlowUpThrowsNumericalErrorNamingTimeStepAndParticle) {
   StepCase sc = make_step_case();
   const double T1 = 2 * kPi / sc.omega1;
-  model::Model probe = sc.m;
-  set_dynamic(probe, T1 / 100, T1 / 100);
-  const double dt_stable = run_dem(probe, scratch_dir("probe8")).at("dt_stable").get<double>();
+  const double dt_stable = reported_stable_step(sc, "probe8");
 
   model::Model m = sc.m;
   m.analysis.dem.allow_unstable_dt = true;
@@ -267,9 +270,7 @@ TEST(DemVerifFailure, AnEnergyBalanceOffByTwoPercentStopsTheRunNamingTheEnergies
   // at the first row past 2 %, rows before the runaway guard (kinetic energy 1e6 x the input) would.
   StepCase sc = make_step_case();
   const double T1 = 2 * kPi / sc.omega1;
-  model::Model probe = sc.m;
-  set_dynamic(probe, T1 / 100, T1 / 100);
-  const double dt_stable = run_dem(probe, scratch_dir("probe_energy")).at("dt_stable").get<double>();
+  const double dt_stable = reported_stable_step(sc, "probe_energy");
   model::Model m = sc.m;
   m.analysis.dem.allow_unstable_dt = true;
   set_dynamic(m, 200 * T1, 1.05 * dt_stable, 1.05 * dt_stable);  // a row (and a look) every step
