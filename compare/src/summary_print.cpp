@@ -43,11 +43,13 @@ void print_model_settings(const model::Model& m, const std::string& command) {
   if (m.damping.type == model::DampingType::rayleigh)
     spdlog::info("damping: Rayleigh alpha = {:.6g} 1/s, beta = {:.6g} s{}", m.damping.alpha, m.damping.beta,
                  m.damping.omega0_auto ? " (omega0 auto, not yet resolved)" : "");
-  if (m.ground_motion)
-    spdlog::info("ground motion: {} ({} samples at {:g} s, scale {:.6g}, direction [{:g}, {:g}, {:g}], {:g} s used)",
-                 m.ground_motion->file, m.ground_motion->acc.size(), m.ground_motion->dt, m.ground_motion->scale,
-                 m.ground_motion->direction.x(), m.ground_motion->direction.y(), m.ground_motion->direction.z(),
-                 m.ground_motion->duration);
+  for (const model::GroundMotion& g : m.ground_motions)
+    spdlog::info("ground motion{}: {} ({} samples at {:g} s, scale {:.6g}, direction [{:g}, {:g}, {:g}], {:g} s used, "
+                 "shifted {:g} s, {})",
+                 m.multi_support_excitation() ? " (multi-support, total formulation)" : "", g.file, g.acc.size(), g.dt,
+                 g.scale, g.direction.x(), g.direction.y(), g.direction.z(), g.duration, g.time_shift,
+                 g.supports.empty() ? std::string("every support")
+                                    : std::to_string(g.supports.size()) + " support(s)");
 }
 
 void print_summary(const nlohmann::json& s, const std::filesystem::path& dir) {

@@ -89,7 +89,7 @@ std::vector<model::Reaction> support_reactions(const System& s, const model::Mod
     model::Vector6d load = g.col(p);
     const int slot = s.load_slot(p);
     if (slot >= 0) load << load.head<3>() + s.f_ext.col(slot), load.tail<3>() + s.t_ext.col(slot);
-    if (s.ground_acc != 0) load.head<3>() -= P.mass(p) * s.ground_acc * s.ground_direction;
+    load.head<3>() -= P.mass(p) * s.ground_acc;
     for (int c = 0; c < 6; ++c)
       if (P.fixed[static_cast<std::size_t>(p)][static_cast<std::size_t>(c)]) out.push_back({p, c, -load(c)});
     if (!sup.has_springs()) continue;

@@ -14,6 +14,7 @@
 #include <numeric>
 
 #include "dem/bond_law.h"
+#include "dem/reference_stiffness.h"
 #include "model/errors.h"
 #include "model/writers.h"
 
@@ -78,37 +79,15 @@ void arpack_largest(int n, int n_eigen, double tol, const Op& op, Eigen::VectorX
 
 DemModes modal_modes(const Discretization& disc, int n_modes, ModalSolver solver) {
   const auto& P = disc.particles;
-  const auto& B = disc.bonds;
   const auto np = static_cast<int>(P.n_particles());
   const int n = 6 * np;
-  // (D20) joint rotations no bond end restrains (pin-jointed members) carry neither stiffness nor load: they are
-  // removed like restrained DOFs (the FEM constrains them, F10); a free direction oblique to the global axes
-  // would need a rotated DOF basis and is refused.
-  std::vector<std::array<bool, 6>> removed(static_cast<std::size_t>(np));
-  for (int p = 0; p < np; ++p) {
-    removed[static_cast<std::size_t>(p)] = P.fixed[static_cast<std::size_t>(p)];
-    if (static_cast<std::size_t>(p) >= disc.free_rotations.size()) continue;
-    for (const Eigen::Vector3d& w : disc.free_rotations[static_cast<std::size_t>(p)]) {
-      Eigen::Index c = 0;
-      if (w.cwiseAbs().maxCoeff(&c) < 1 - 1e-9)
-        throw InputError("<model>", "members[].releases",
-                                "dem modal: particle " + std::to_string(p) +
-                                    " has a free joint rotation oblique to the global axes (expected releases that "
-                                    "leave free rotations about global axes only)");
-      removed[static_cast<std::size_t>(p)][static_cast<std::size_t>(3 + c)] = true;
-    }
-  }
-  std::vector<int> free_index(static_cast<std::size_t>(n), -1), free;
-  for (int p = 0; p < np; ++p)
-    for (int c = 0; c < 6; ++c)
-      if (!removed[static_cast<std::size_t>(p)][static_cast<std::size_t>(c)]) {
-        free_index[static_cast<std::size_t>(6 * p + c)] = static_cast<int>(free.size());
-        free.push_back(6 * p + c);
-      }
+  const ReducedDofs dofs = reduced_dofs(disc);  // restrained DOFs and free joint rotations (D20) removed
+  const std::vector<int>& free_index = dofs.free_index;
+  const std::vector<int>& free = dofs.free;
   const int nf = static_cast<int>(free.size());
   if (nf == 0) throw NumericalError("dem modal: every DOF is restrained (no free DOF)");
   // M: m I3 and the global inertia R J_body R^T (R = q0 at the reference state) per particle (D1-D3)
-  std::vector<Eigen::Triplet<double>> tm, tk;
+  std::vector<Eigen::Triplet<double>> tm;
   for (int p = 0; p < np; ++p) {
     const Eigen::Matrix3d R = P.q0(p).toRotationMatrix();
     const Eigen::Matrix3d J = R * P.inertia(p).asDiagonal() * R.transpose();
@@ -122,28 +101,10 @@ DemModes modal_modes(const Discretization& disc, int n_modes, ModalSolver solver
       }
     }
   }
-  // K: the bond law's Jacobian at the reference state in global axes (D10), free rows and columns
-  const std::vector<Eigen::Quaterniond> q_id(static_cast<std::size_t>(np), Eigen::Quaterniond::Identity());
-  for (std::size_t b = 0; b < B.n_bonds(); ++b) {
-    const Eigen::Matrix<double, 12, 12> K = corotated_bond_stiffness(B, q_id, b);
-    int idx[12];
-    for (int s = 0; s < 2; ++s)
-      for (int c = 0; c < 6; ++c)
-        idx[6 * s + c] = free_index[static_cast<std::size_t>(6 * B.ends(s, static_cast<Eigen::Index>(b)) + c)];
-    for (int i = 0; i < 12; ++i)
-      for (int j = 0; j < 12; ++j)
-        if (idx[i] >= 0 && idx[j] >= 0 && K(i, j) != 0) tk.emplace_back(idx[i], idx[j], K(i, j));
-  }
-  for (const auto& [sp, k] : disc.support_springs)  // (D21) the support springs on the diagonal
-    for (int c = 0; c < 6; ++c) {
-      const int f = free_index[static_cast<std::size_t>(6 * sp + c)];
-      if (f >= 0 && k[static_cast<std::size_t>(c)] != 0) tk.emplace_back(f, f, k[static_cast<std::size_t>(c)]);
-    }
-  SpMat M(nf, nf), K(nf, nf);
+  // K: the bond law's Jacobian at the reference state in global axes (D10) with the springs (D21), free block
+  SpMat M(nf, nf);
   M.setFromTriplets(tm.begin(), tm.end());
-  K.setFromTriplets(tk.begin(), tk.end());
-  const SpMat Kt = K.transpose();
-  K = 0.5 * (K + Kt);  // symmetric to round-off already (D10)
+  const SpMat K = free_block(reference_stiffness(disc), dofs);
   double min_diag = INFINITY;
   for (int i = 0; i < nf; ++i) min_diag = std::min(min_diag, M.coeff(i, i));
   // natural ordering: M is block diagonal (no fill), so M = L L^T with no permutation

@@ -14,6 +14,7 @@
 #include "dem/bond_law.h"
 #include "dem/dem.h"
 #include "dem/discretize.h"
+#include "dem/ground_influence.h"
 #include "dem/member_forces.h"
 #include "dem/distributed_loads.h"
 #include "dem/stable_step.h"
@@ -386,7 +387,13 @@ void run_dynamic(const model::Model& model, const Discretization& disc, System& 
                             ? model.output.history_interval
                             : (A.output_interval > 0 ? A.output_interval : A.duration / 1000);
   const double vtk_dt = model.output.vtk_interval;
-  const auto* gm = model.ground_motion ? &*model.ground_motion : nullptr;
+  // Uniform excitation: the relative formulation's -m a_g (THEORY 1.7). Multi-support: the supports follow
+  // their ground displacement as prescribed DOFs (D22) and the mass dashpot acts relative to the quasi-static
+  // velocity sum_k iota_k v_k at the lagged time (D23).
+  const bool multi_support = model.multi_support_excitation();
+  const bool uniform_ground = !model.ground_motions.empty() && !multi_support;
+  std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> influence;
+  if (multi_support && alpha > 0) influence = ground_influence(model, disc);
   spdlog::info("dem: dynamic, duration {} s, dt {:.6g} s, {} steps, history every {} s", A.duration, dt, n_steps,
                out_dt);
 
@@ -405,7 +412,12 @@ void run_dynamic(const model::Model& model, const Discretization& disc, System& 
   for (long n = 0; n < n_steps; ++n) {
     const double t = n * dt;
     sys.set_loads(t);
-    sys.ground_acc = gm ? (*gm)(t) : 0.0;
+    if (uniform_ground) sys.ground_acc = model.ground_acceleration(t);
+    if (!influence.empty()) {
+      sys.quasi_static_velocity.setZero(6, static_cast<Eigen::Index>(disc.particles.n_particles()));
+      for (std::size_t k = 0; k < influence.size(); ++k)
+        sys.quasi_static_velocity += model.ground_motions[k].velocity(t - 0.5 * dt) * influence[k];
+    }
     if (sys.has_prescribed()) sys.set_prescribed((n + 1) * dt);  // (D22) targets at the step end
     if (n > 0) sys.evaluate_bonds();
     if (hist_times.due((n + 1) * dt, 1e-9 * dt) || n + 1 == n_steps) out.forces->dynamic_row(t, sys);  // D17
@@ -479,7 +491,13 @@ void check_input(const model::Model& model, const Discretization& disc) {
   if (model.analysis.type == model::AnalysisType::modal)
     throw InputError(model.source_file, "analysis.type",
                      "the DEM runs static and dynamic analyses only (value \"modal\"; use the FEM: memdem modal)");
-  if (model.analysis.type == model::AnalysisType::dynamic) check_masses(model, disc);
+  if (model.analysis.type == model::AnalysisType::dynamic) {
+    check_masses(model, disc);
+    // (D23) refused before anything is written: a singular free stiffness under mass-proportional damping
+    if (model.multi_support_excitation() && model.damping.type == model::DampingType::rayleigh &&
+        model.damping.alpha > 0)
+      (void)ground_influence(model, disc);
+  }
   if (model.analysis.fem.displacement_control)
     throw InputError(model.source_file, "analysis.fem.displacement_control",
                      "the DEM has no displacement control (the FEM's bordered Newton, F14); prescribe the "
@@ -540,12 +558,8 @@ nlohmann::json run(const model::Model& model, const RunOptions& options) {
   summary["model_file"] = model.source_file;
   summary["threads"] = options.threads;
   summary["damping"] = damping_json(model);
-  if (model.ground_motion)
-    summary["ground_motion"] = {{"file", model.ground_motion->file},
-                                {"dt_s", model.ground_motion->dt},
-                                {"scale", model.ground_motion->scale},
-                                {"direction", vec_json(model.ground_motion->direction)},
-                                {"duration_s", model.ground_motion->duration}};
+  if (!model.ground_motions.empty())
+    summary["ground_motion"] = model::ground_motion_summary(model, is_static ? 0.0 : model.analysis.duration);
   const bool vtk_on = model.output.vtk_interval > 0;
   model::RunFolder folder(dir, summary);
   Outputs out(model, disc, dir, vtk_on);

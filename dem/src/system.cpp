@@ -119,7 +119,6 @@ System::System(const model::Model& model, const Discretization& disc) : model_(m
   for (std::size_t k = 0; k < loaded_.size(); ++k) load_slot_[static_cast<std::size_t>(loaded_[k])] = static_cast<int>(k);
   f_ext.setZero(3, static_cast<Eigen::Index>(loaded_.size()));
   t_ext.setZero(3, static_cast<Eigen::Index>(loaded_.size()));
-  if (model.ground_motion) ground_direction = model.ground_motion->direction;
   init_supports();
   prepare_bond_arrays();
 }
@@ -303,10 +302,15 @@ void System::kick_particle(long pl, double* sums) {
   // External loads with the relative-formulation base excitation F = -m a_g r (real mass, THEORY 1.7).
   const int slot = load_slot_[static_cast<std::size_t>(pl)];
   Eigen::Vector3d fe = slot >= 0 ? Eigen::Vector3d(f_ext.col(slot)) : Eigen::Vector3d::Zero();
-  if (ground_acc != 0) fe -= P.mass(p) * ground_acc * ground_direction;
+  fe -= P.mass(p) * ground_acc;
   const Eigen::Vector3d te = slot >= 0 ? Eigen::Vector3d(t_ext.col(slot)) : Eigen::Vector3d::Zero();
-  // (D11) mass-proportional damping with the lagged (half-step) velocities.
-  const Eigen::Vector3d fm = -c_damp * m * v_old, tm = -c_damp * L_old;
+  // (D11) mass-proportional damping with the lagged (half-step) velocities; (D23) relative to the
+  // quasi-static velocity of a multi-support excitation.
+  Eigen::Vector3d fm = -c_damp * m * v_old, tm = -c_damp * L_old;
+  if (quasi_static_velocity.cols() > 0) {
+    fm += c_damp * m * quasi_static_velocity.col(p).head<3>();
+    tm += c_damp * J.times(quasi_static_velocity.col(p).tail<3>());
+  }
   if (implicit) {
     // (I1) correction of the stiffness dashpots: kick with M_f dV / h instead of the explicit total; the
     // difference is a damping force (energy bookkeeping).
@@ -610,7 +614,7 @@ StepSums System::pass(bool do_kick, bool do_drift) {
       gathered_.col(p) << fi, ti, fd, td;
       const int slot = load_slot_[static_cast<std::size_t>(pl)];
       Eigen::Vector3d fe = slot >= 0 ? Eigen::Vector3d(f_ext.col(slot)) : Eigen::Vector3d::Zero();
-      if (ground_acc != 0) fe -= P.mass(p) * ground_acc * ground_direction;
+      fe -= P.mass(p) * ground_acc;
       const Eigen::Vector3d te = slot >= 0 ? Eigen::Vector3d(t_ext.col(slot)) : Eigen::Vector3d::Zero();
       gf_.col(p).head<3>() = fi + fe - c_damp * mass(p) * v.col(p);
       gf_.col(p).tail<3>() = ti + te - c_damp * L.col(p);

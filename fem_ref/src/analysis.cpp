@@ -1032,14 +1032,9 @@ void finish(json& s, FemAnalysis& a, std::chrono::steady_clock::time_point t0, c
 void record_inputs(const model::Model& m, json& s) {
   s["model_file"] = m.source_file;
   s["threads"] = 1;
-  if (m.ground_motion) {
-    const auto& g = *m.ground_motion;
-    s["ground_motion"] = {{"file", g.file},
-                          {"dt_s", g.dt},
-                          {"scale", g.scale},
-                          {"direction", {g.direction[0], g.direction[1], g.direction[2]}},
-                          {"duration_s", g.duration}};
-  }
+  if (!m.ground_motions.empty())
+    s["ground_motion"] =
+        model::ground_motion_summary(m, m.analysis.type == model::AnalysisType::dynamic ? m.analysis.duration : 0.0);
 }
 
 /// Runs `body` with the summary kept in the run folder: "interrupted" (SIGINT / SIGTERM) and "failed" (an I/O

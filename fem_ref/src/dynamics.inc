@@ -67,12 +67,58 @@ class Dynamics {
         rb_ = m.damping.xi / w0;
       }
     }
-    if (m.ground_motion) {
-      VectorXd r = VectorXd::Zero(n_);
-      for (std::size_t v = 0; v < nv; ++v)
-        for (int c = 0; c < 3; ++c) r[an.sys().dof(static_cast<int>(v), c)] = m.ground_motion->direction[c];
-      Mr_ = an.mass() * r;
+    // Uniform excitation: M r_c for the three global directions (relative formulation). Multi-support: the
+    // supports follow the ground (prescribed DOFs, F14) and the mass dashpot acts relative to the quasi-static
+    // velocity sum_k iota_k v_k(t) (F15).
+    if (!m.ground_motions.empty() && !m.multi_support_excitation()) {
+      for (int c = 0; c < 3; ++c) {
+        VectorXd r = VectorXd::Zero(n_);
+        for (std::size_t v = 0; v < nv; ++v) r[an.sys().dof(static_cast<int>(v), c)] = 1;
+        Mr_[c] = an.mass() * r;
+      }
+      uniform_ground_ = true;
     }
+    if (m.multi_support_excitation() && ra_ > 0) ground_influence();
+  }
+
+  /// (F15) iota_k = e_k + x, K0 x = -K0 e_k on the free DOFs, e_k the unit ground displacement along
+  /// direction_k on the DOFs component k moves: the quasi-static response of the linear structure.
+  void ground_influence() {
+    std::vector<Matrix12d>& Ke = an_.element_tangents();
+    Ke = K0e_;
+    invalidate_factorization();
+    try {
+      an_.factorize_tangent();
+    } catch (const NumericalError& ex) {
+      throw InputError(m_.source_file, "damping",
+                       std::string("mass-proportional damping under a multi-support excitation is relative to the "
+                                   "quasi-static response to the support motions (F15), but the initial stiffness is "
+                                   "singular (") + ex.what() + "; expected supports that fix every rigid-body motion, "
+                                   "or alpha = 0)");
+    }
+    for (std::size_t k = 0; k < m_.ground_motions.size(); ++k) {
+      VectorXd e = VectorXd::Zero(n_), x;
+      for (const model::Support& s : m_.supports) {
+        if (!s.ground_driven() || !m_.ground_moves(k, s.node)) continue;
+        const int v = an_.disc().node_vertex[static_cast<std::size_t>(s.node)];
+        for (int c = 0; c < 3; ++c)
+          if (s.prescribed_function[static_cast<std::size_t>(c)] == model::kGroundMotionFunction)
+            e[an_.sys().dof(v, c)] = m_.ground_motions[k].direction[c];
+      }
+      an_.sys().solve(an_.free_only(-(K0_ * e)), x);
+      iota_.push_back(e + an_.free_only(x));
+    }
+  }
+
+  /// (F15) The quasi-static velocity sum_k iota_k v_k(t); zero without a multi-support excitation.
+  VectorXd quasi_static_velocity(double t) const {
+    VectorXd x = VectorXd::Zero(n_);
+    for (std::size_t k = 0; k < iota_.size(); ++k) x += m_.ground_motions[k].velocity(t) * iota_[k];
+    return x;
+  }
+  VectorXd ground_load(double t) const {
+    const Vector3d a = m_.ground_acceleration(t);
+    return a[0] * Mr_[0] + a[1] * Mr_[1] + a[2] * Mr_[2];
   }
 
   double rayleigh_alpha() const { return ra_; }
@@ -83,15 +129,20 @@ class Dynamics {
   /// External load at time t (nodal loads times functions, ground-motion inertia).
   VectorXd external(double t) const {
     VectorXd f = an_.load_vector(&t);
-    if (m_.ground_motion) f -= (*m_.ground_motion)(t)*Mr_;
+    if (uniform_ground_) f -= ground_load(t);
     return f;
   }
   /// Its right limit at a breakpoint t (functions just after t; no ground acceleration from the record's end
   /// on, which the record's own rounding slack would hide for a few ulps).
-  VectorXd external_right(double t, double record_end, double merge) const {
+  VectorXd external_right(double t, double merge) const {
     const double tr = std::max(t + merge, std::nextafter(t, INFINITY));
     VectorXd f = an_.load_vector(&tr);
-    if (m_.ground_motion && t < record_end) f -= (*m_.ground_motion)(tr)*Mr_;
+    if (uniform_ground_)
+      for (const model::GroundMotion& g : m_.ground_motions)
+        if (t < g.time_shift + std::min(g.duration, static_cast<double>(g.acc.size() - 1) * g.dt)) {
+          const double a = g(tr);
+          for (int c = 0; c < 3; ++c) f -= a * g.direction[c] * Mr_[c];
+        }
     return f;
   }
 
@@ -205,12 +256,17 @@ class Dynamics {
       }
       loads.push_back((f >= 0 ? function_peak(m_.functions[f]) : 1.0) * x);
     }
-    if (m_.ground_motion) {
+    for (const model::GroundMotion& g : m_.ground_motions) {
+      if (!uniform_ground_) break;
       double peak = 0;
-      for (double a : m_.ground_motion->acc) peak = std::max(peak, std::abs(a));
-      loads.push_back(peak * Mr_);
+      for (double a : g.acc) peak = std::max(peak, std::abs(a));
+      loads.push_back(peak * (g.direction[0] * Mr_[0] + g.direction[1] * Mr_[1] + g.direction[2] * Mr_[2]));
     }
-    if (loads.empty()) return 0;
+    // (F15) a multi-support excitation moves the supports by up to its peak ground displacement
+    double ground = 0;
+    if (m_.multi_support_excitation())
+      for (const model::GroundMotion& g : m_.ground_motions) ground = std::max(ground, g.peak_displacement(T));
+    if (loads.empty()) return ground;
     std::vector<Matrix12d>& Ke = an_.element_tangents();
     Ke = K0e_;
     std::vector<Matrix6d> vm(mv_.size(), Matrix6d::Zero());
@@ -225,7 +281,7 @@ class Dynamics {
       spdlog::warn("fem dynamic: response scale D_static not available ({}); the error control uses the "
                    "response so far only",
                    ex.what());
-      return 0;
+      return ground;
     }
     double d = 0;
     VectorXd x;
@@ -240,7 +296,7 @@ class Dynamics {
       const double a = largest(u, th);
       if (std::isfinite(a)) d = std::max(d, a);
     }
-    return d;
+    return std::max(d, ground);
   }
 
   /// Newmark kinematics of the trial state from the committed one (n) and the trial positions.
@@ -253,6 +309,20 @@ class Dynamics {
       t.A[v] = (theta - dt * n.W[v] - dt * dt * (0.5 - b) * n.A[v]) / (b * dt * dt);
       t.W[v] = n.W[v] + dt * ((1 - g) * n.A[v] + g * t.A[v]);
     }
+    // (F15) the DOFs a multi-support ground motion moves take the ground's exact velocity and acceleration at
+    // the step end: the Newmark recursion on a prescribed displacement history is only neutrally stable (its
+    // accelerations ring at the Nyquist rate and would drive the F6 error estimate), and the stiffness
+    // dashpots of the free DOFs next to a support see its velocity.
+    for (const model::Support& s : m_.supports) {
+      if (!s.ground_driven()) continue;
+      const auto v = static_cast<std::size_t>(an_.disc().node_vertex[static_cast<std::size_t>(s.node)]);
+      const Vector3d vg = m_.ground_velocity_at(s.node, step_end), ag = m_.ground_acceleration_at(s.node, step_end);
+      for (int c = 0; c < 3; ++c)
+        if (s.prescribed_function[static_cast<std::size_t>(c)] == model::kGroundMotionFunction) {
+          t.v[v][c] = vg[c];
+          t.a[v][c] = ag[c];
+        }
+    }
   }
 
   /// One step of length dt from n to t; fext_1: the external load at the step end (its left limit at a
@@ -263,7 +333,7 @@ class Dynamics {
     const double al = alpha_hht_;
     an_.timer().enter("step start (loads, damping, predictor)");
     const VectorXd fext = (1 + al) * fext_1 - al * fext_n;
-    const VectorXd cv_n = damping_force(velocity(n));
+    const VectorXd cv_n = damping_force(velocity(n), step_end - dt);
     t = n;
     // predictor: constant velocity for translations and rotations (Theta = dt W_n)
     for (std::size_t v = 0; v < n.s.u.size(); ++v) {
@@ -296,7 +366,7 @@ class Dynamics {
       an_.internal_force(t.s, fint, fresh);
       an_.timer().enter("inertia, damping, residual");
       const VectorXd fin = inertia(t);
-      const VectorXd cv = damping_force(velocity(t));
+      const VectorXd cv = damping_force(velocity(t), step_end);
       const VectorXd r = an_.free_only(fext - fin - (1 + al) * (fint + cv) + al * (fint_n + cv_n));
       const double scale = std::max({fext.norm(), fin.norm(), fint.norm(), 1e-300});
       const double res = r.norm() / scale;
@@ -363,8 +433,10 @@ class Dynamics {
     return true;
   }
 
-  VectorXd damping_force(const VectorXd& vel) const {
+  /// C v at time t (F15: the mass part relative to the quasi-static velocity of a multi-support excitation).
+  VectorXd damping_force(const VectorXd& vel, double t) const {
     if (ra_ == 0 && rb_ == 0) return VectorXd::Zero(n_);
+    if (!iota_.empty()) return ra_ * (an_.mass() * (vel - quasi_static_velocity(t))) + rb_ * (K_damp_ * vel);
     return ra_ * (an_.mass() * vel) + rb_ * (K_damp_ * vel);
   }
 
@@ -392,7 +464,9 @@ class Dynamics {
   std::vector<double> Lv_;  ///< longest element at each vertex [m] (F6's weight of rotations)
   std::vector<Matrix12d> K0e_;
   Eigen::SparseMatrix<double> K0_, K_damp_;
-  VectorXd Mr_;
+  VectorXd Mr_[3];            ///< M r_c, c = x, y, z (uniform excitation)
+  bool uniform_ground_ = false;
+  std::vector<VectorXd> iota_;  ///< (F15) quasi-static influence vectors of the ground-motion components
   double ra_ = 0, rb_ = 0;
   bool have_factor_ = false;  ///< the system holds a factorisation of an effective tangent
   double factor_dt_ = 0;      ///< its c_m = 1/(beta dt^2)
@@ -427,7 +501,7 @@ StepRule step_rule(const model::Model& m, const LoadBreakpoints& bp) {
   const std::optional<double> given = fs.dt ? fs.dt : m.analysis.dt;
   r.adaptive = !given;
   r.h_cap = given ? *given : r.duration / kMinStepsPerRun;
-  if (r.adaptive && bp.sample_dt > 0) r.h_cap = std::min(r.h_cap, bp.sample_dt);
+  if (r.adaptive && bp.min_sample_dt() > 0) r.h_cap = std::min(r.h_cap, bp.min_sample_dt());
   return r;
 }
 
@@ -515,7 +589,7 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
         a.internal_force(st.s, f_int_out, false);
         VectorXd f_springs = VectorXd::Zero(f_int_out.size());
         add_support_springs(m, a.disc(), a.sys(), st.s, f_springs, nullptr);
-        forces.dynamic_row(tau, st.s, f_int_out + dyn.inertia(st) + dyn.damping_force(dyn.velocity(st)) - dyn.external(tau),
+        forces.dynamic_row(tau, st.s, f_int_out + dyn.inertia(st) + dyn.damping_force(dyn.velocity(st), tau) - dyn.external(tau),
                            f_springs);
       }
     }
@@ -611,7 +685,7 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
       D_run = std::max(D_run, dyn.largest(cur.s));
     }
     if (one_sided) {
-      fext_n = dyn.external_right(t1, bp.sample_dt > 0 ? bp.sample_end : INFINITY, merge);
+      fext_n = dyn.external_right(t1, merge);
       const VectorXd df = fext_n - fext_1;
       if (df.norm() > kJumpThreshold * std::max(fext_n.norm(), fext_1.norm())) dyn.apply_load_jump(cur, df);
     } else {
@@ -651,7 +725,9 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
                   {"damping_matrix", m.analysis.fem.damping_matrix == model::FemSettings::DampingMatrix::tangent
                                          ? "alpha M + beta K_tangent (step start)"
                                          : "alpha M + beta K_initial"},
-                  {"base_excitation", m.ground_motion ? "relative formulation, F = -M r a_g" : "none"},
+                  {"base_excitation", m.ground_motions.empty()          ? "none"
+                                      : m.multi_support_excitation() ? "multi-support, total formulation (F15)"
+                                                                     : "relative formulation, F = -M r a_g"},
                   {"newton", "factorisation of the effective tangent kept (across steps at equal dt) while each "
                              "iteration reduces the residual by 0.2, else refactorised"}};
   spdlog::info("fem dynamic  {} steps, dt {:.6g} .. {:.6g} s, {} rejected, {} Newton cuts", n_steps,

@@ -12,13 +12,27 @@ namespace memdem::fem_ref {
 double LoadBreakpoints::next_after(double t, double tol) const {
   const auto it = std::upper_bound(times.begin(), times.end(), t + tol);
   double next = it == times.end() ? times.back() : *it;
-  if (sample_dt > 0 && t + tol < sample_end) {
+  auto grid = [&](double start, double dt, double end) {
+    if (!(dt > 0) || !(t + tol < end)) return;
+    if (t + tol < start) {
+      next = std::min(next, start);
+      return;
+    }
     // t / dt carries a few ulps of rounding at a sample time; the slack (1e-9 of a sample) keeps a step that
     // has just landed on sample k from being sent to k again.
-    const double k = std::floor((t + tol) / sample_dt + 1e-9);
-    next = std::min(next, std::min((k + 1) * sample_dt, sample_end));
-  }
+    const double k = std::floor((t + tol - start) / dt + 1e-9);
+    next = std::min(next, std::min(start + (k + 1) * dt, end));
+  };
+  grid(sample_start, sample_dt, sample_end);
+  for (const Samples& s : more_samples) grid(s.start, s.dt, s.end);
   return next;
+}
+
+double LoadBreakpoints::min_sample_dt() const {
+  double h = sample_dt;
+  for (const Samples& s : more_samples)
+    if (s.dt > 0) h = h > 0 ? std::min(h, s.dt) : s.dt;
+  return h;
 }
 
 LoadBreakpoints load_breakpoints(const model::Model& m) {
@@ -46,11 +60,19 @@ LoadBreakpoints load_breakpoints(const model::Model& m) {
         break;
     }
   }
-  if (m.ground_motion && m.ground_motion->dt > 0 && m.ground_motion->acc.size() > 1) {
-    const auto& g = *m.ground_motion;
-    b.sample_dt = g.dt;
-    b.sample_end = std::min({g.duration, static_cast<double>(g.acc.size() - 1) * g.dt, T});
-    b.times.push_back(b.sample_end);  // the record ends (or is cut): the acceleration may jump to zero
+  for (const model::GroundMotion& g : m.ground_motions) {
+    if (!(g.dt > 0) || g.acc.size() < 2) continue;
+    const LoadBreakpoints::Samples s{g.time_shift, g.dt,
+                                     std::min(g.time_shift + std::min(g.duration, static_cast<double>(g.acc.size() - 1) * g.dt), T)};
+    if (b.sample_dt > 0) {
+      b.more_samples.push_back(s);
+    } else {
+      b.sample_start = s.start;
+      b.sample_dt = s.dt;
+      b.sample_end = s.end;
+    }
+    b.times.push_back(s.start);  // the record starts (a jump from zero to its first sample)
+    b.times.push_back(s.end);    // the record ends (or is cut): the acceleration may jump to zero
   }
   b.times.push_back(T);
   b.times.erase(std::remove_if(b.times.begin(), b.times.end(), [&](double t) { return !(t > 0 && t <= T); }),

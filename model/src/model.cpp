@@ -20,8 +20,6 @@ constexpr double kCollinearSine = 1e-9;
 constexpr double kCenterEquidistance = 1e-6;
 /// Relative norm below which the part of the orientation vector normal to the tangent counts as zero.
 constexpr double kParallelTolerance = 1e-9;
-/// Relative rounding of t / dt (in samples) still counted as the last sample of a record.
-constexpr double kSampleRounding = 1e-12;
 
 std::string vec_str(const Eigen::Vector3d& v) {
   std::ostringstream os;
@@ -67,20 +65,6 @@ double TimeFunction::operator()(double t) const {
     }
   }
   return 0;
-}
-
-double GroundMotion::operator()(double t) const {
-  if (t < 0 || t > duration || acc.empty() || dt <= 0) return 0;
-  const double x = t / dt;
-  const auto k = static_cast<std::size_t>(std::floor(x));
-  if (k + 1 >= acc.size()) {
-    // At (or a rounding error past) the last sample: its value; beyond the record: zero. t / dt carries a
-    // relative rounding error of a few ulps when t is written in decimal (0.07 / 0.01 = 7.000000000000001).
-    const double last = static_cast<double>(acc.size() - 1);
-    return x - last <= kSampleRounding * std::max(1.0, last) ? acc.back() : 0.0;
-  }
-  const double w = x - static_cast<double>(k);
-  return (1 - w) * acc[k] + w * acc[k + 1];
 }
 
 // ---- member geometry ----

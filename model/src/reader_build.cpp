@@ -96,6 +96,7 @@ class Builder {
     damping(m);
     analysis(m);
     support_extras(m);
+    ground_supports(m);
     discretization(m);
     stations(m);
     output(m);
@@ -566,33 +567,68 @@ class Builder {
 
 #include "reader_loads.inc"
 
+  /// `ground_motion`: one component (an object) or an array of components (D23 / F15).
   void ground_motion(Model& m) {
     const json* g = c_.field(doc_, "", "ground_motion", false);
-    const std::string p = "ground_motion";
-    if (!g || !c_.object(*g, p, {"file", "format", "dt", "units", "scale", "target_peak", "direction", "duration"}))
+    if (!g) return;
+    if (g->is_array()) {
+      if (g->empty()) c_.fail("ground_motion", "empty array (expected one or more ground-motion components)");
+      for (std::size_t k = 0; k < g->size(); ++k) ground_component(m, (*g)[k], at("ground_motion", k), true);
+    } else {
+      ground_component(m, *g, "ground_motion", false);
+    }
+  }
+
+  void ground_component(Model& m, const json& g, const std::string& p, bool in_array) {
+    if (!c_.object(g, p, {"file", "format", "dt", "units", "scale", "target_peak", "direction", "duration", "time_shift",
+                          "supports"}))
       return;
     const std::size_t before = c_.n_problems();
-    const auto file = c_.string(*g, p, "file", true);
-    const auto format = c_.choice(*g, p, "format", {"peer_at2", "time_value", "values"}, true);
-    const auto unit = c_.choice(*g, p, "units", {"g", "m/s2"}, true);
+    const auto file = c_.string(g, p, "file", true);
+    const auto format = c_.choice(g, p, "format", {"peer_at2", "time_value", "values"}, true);
+    const auto unit = c_.choice(g, p, "units", {"g", "m/s2"}, true);
     std::optional<double> dt;
     if (format && *format == 2) {
-      dt = c_.number(*g, p, "dt", Quantity::time, Range::positive(), true);
-    } else if (g->contains("dt")) {
-      c_.fail(at(p, "dt"), "only for format \"values\" (value " + format_json((*g)["dt"]) +
+      dt = c_.number(g, p, "dt", Quantity::time, Range::positive(), true);
+    } else if (g.contains("dt")) {
+      c_.fail(at(p, "dt"), "only for format \"values\" (value " + format_json(g["dt"]) +
                                "; expected no dt: the file gives it)");
     }
-    if (g->contains("scale") && g->contains("target_peak"))
+    if (g.contains("scale") && g.contains("target_peak"))
       c_.fail(p, "both scale and target_peak given (expected at most one of them)");
-    const auto scale = c_.number(*g, p, "scale", Quantity::dimensionless, Range::any(), false);
-    const auto peak = c_.number(*g, p, "target_peak", Quantity::dimensionless, Range::positive(), false);
-    const auto dir = c_.vector3(*g, p, "direction", Quantity::dimensionless, true);
+    const auto scale = c_.number(g, p, "scale", Quantity::dimensionless, Range::any(), false);
+    const auto peak = c_.number(g, p, "target_peak", Quantity::dimensionless, Range::positive(), false);
+    const auto dir = c_.vector3(g, p, "direction", Quantity::dimensionless, true);
     if (dir && dir->norm() == 0)
       c_.fail(at(p, "direction"), "must be non-zero (value [0, 0, 0]; expected a direction)");
-    const auto duration = c_.number(*g, p, "duration", Quantity::time, Range::positive(), false);
+    const auto duration = c_.number(g, p, "duration", Quantity::time, Range::positive(), false);
+    const auto shift = c_.number(g, p, "time_shift", Quantity::time, Range::non_negative(), false);
+    std::vector<int> supports;
+    if (g.contains("supports")) {
+      const json& s = g["supports"];
+      const std::string sp = at(p, "supports");
+      if (!in_array) {
+        c_.fail(sp, "a support group needs the array form (value " + format_json(s) +
+                        "; expected \"ground_motion\": [ {..., \"supports\": [...]}, ... ], one component per group)");
+      } else if (!s.is_array() || s.empty()) {
+        c_.fail(sp, "invalid support group (value " + format_json(s) + "; expected a non-empty array of node ids)");
+      } else {
+        for (std::size_t j = 0; j < s.size(); ++j) {
+          const auto it = s[j].is_string() ? node_index_.find(s[j].get<std::string>()) : node_index_.end();
+          if (it == node_index_.end()) {
+            c_.fail(at(sp, j), "unknown node (value " + format_json(s[j]) + "; expected the id of a supported node)");
+            continue;
+          }
+          if (std::find(supports.begin(), supports.end(), it->second) != supports.end())
+            c_.fail(at(sp, j), "node listed twice (value " + format_json(s[j]) + ")");
+          supports.push_back(it->second);
+        }
+      }
+    }
     if (c_.n_problems() != before) return;
 
     GroundMotionRecord rec;
+    std::string resolved;
     try {
       const std::filesystem::path path = resolve_data_file(*file, base_dir_);
       if (*format == 0)
@@ -601,8 +637,7 @@ class Builder {
         rec = read_time_value(path);
       else
         rec = read_values(path, *dt);
-      m.ground_motion.emplace();
-      m.ground_motion->file = path.string();
+      resolved = path.string();
     } catch (const InputError& e) {
       for (const Problem& q : e.problems())
         c_.fail(at(p, "file"), (q.file.empty() ? "" : q.file + ": ") + (q.path.empty() ? "" : q.path + ": ") +
@@ -611,10 +646,8 @@ class Builder {
     }
     if (rec.values.empty() || !(rec.dt > 0)) {
       c_.fail(at(p, "file"), "empty record (value \"" + *file + "\"; expected at least one sample)");
-      m.ground_motion.reset();
       return;
     }
-    GroundMotion& gm = *m.ground_motion;
     double max_abs = 0;
     for (double v : rec.values) max_abs = std::max(max_abs, std::abs(v));
     double factor = 1;
@@ -622,17 +655,20 @@ class Builder {
       if (max_abs == 0) {
         c_.fail(at(p, "target_peak"), "the record is all zeros (value " + format_number(*peak) +
                                           "; expected a record with a non-zero peak to scale)");
-        m.ground_motion.reset();
         return;
       }
       factor = *peak / max_abs;
     } else if (scale) {
       factor = *scale;
     }
+    GroundMotion gm;
+    gm.file = resolved;
     const double unit_si = *unit == 0 ? kStandardGravity : 1.0;
     gm.dt = rec.dt;
     gm.scale = factor;
     gm.direction = dir->normalized();
+    gm.time_shift = shift.value_or(0.0);
+    gm.supports = supports;
     const double record_length = static_cast<double>(rec.values.size() - 1) * rec.dt;
     gm.duration = duration ? std::min(*duration, record_length) : record_length;
     // Keep the samples up to the first one at or after `duration` (needed to interpolate up to it).
@@ -640,6 +676,49 @@ class Builder {
                                               static_cast<std::size_t>(std::ceil(gm.duration / gm.dt - 1e-9)) + 1);
     gm.acc.resize(n_keep);
     for (std::size_t k = 0; k < n_keep; ++k) gm.acc[k] = rec.values[k] * unit_si * factor;
+    gm.integrate();
+    m.ground_motions.push_back(std::move(gm));
+  }
+
+  /// Multi-support excitation (D23 / F15), after support_extras: the fixed translations of every support a
+  /// component moves become prescribed DOFs following the ground displacement (Support::prescribed_at), and
+  /// the combinations not supported are refused.
+  void ground_supports(Model& m) {
+    if (!m.multi_support_excitation()) return;
+    const json& g = doc_["ground_motion"];
+    for (std::size_t k = 0; k < m.ground_motions.size(); ++k) {
+      for (std::size_t j = 0; j < m.ground_motions[k].supports.size(); ++j) {
+        const int node = m.ground_motions[k].supports[j];
+        const Support* s = nullptr;
+        for (const Support& x : m.supports)
+          if (x.node == node) s = &x;
+        const std::string sp = at(at(at("ground_motion", k), "supports"), j);
+        if (!s || !(s->fixed[0] || s->fixed[1] || s->fixed[2]))
+          c_.fail(sp, "node " + format_json(g[k]["supports"][j]) +
+                          " has no fixed translation (expected a support with ux, uy or uz fixed: the ground moves "
+                          "the fixed translations)");
+      }
+    }
+    if (c_.n_problems() != 0) return;
+    if (m.damping.integration == DampingIntegration::implicit_)
+      c_.fail("damping.integration", "\"implicit\" with multi-support excitation is not supported (value "
+                                     "\"implicit\"; expected \"explicit\")");
+    if (m.analysis.type != AnalysisType::dynamic) return;
+    for (Support& s : m.supports) {
+      bool moved = false;
+      for (std::size_t k = 0; k < m.ground_motions.size(); ++k) moved = moved || m.ground_moves(k, s.node);
+      if (!moved) continue;
+      if (s.has_springs())
+        c_.fail("ground_motion", "support springs under a moving ground are not supported (the support at node \"" +
+                                     m.node_ids[static_cast<std::size_t>(s.node)] +
+                                     "\" has springs and a ground motion moves it; expected no springs there)");
+      for (int c = 0; c < 3; ++c) {
+        if (!s.fixed[c]) continue;
+        s.prescribed[c] = true;
+        s.prescribed_value[c] = 1;
+        s.prescribed_function[c] = kGroundMotionFunction;
+      }
+    }
   }
 
   void damping(Model& m) {

@@ -77,7 +77,7 @@
                     "non-zero at t = 0 (value " + format_number(m.supports[i].prescribed_at(m, c, 0.0)) +
                         "; expected a history that starts at 0: the structure starts undeformed)");
     // Combinations not verified (exit 2 rather than a silently wrong result).
-    if (any_prescribed && m.ground_motion)
+    if (any_prescribed && !m.ground_motions.empty())
       c_.fail("supports", "prescribed support displacements with a ground_motion are not supported (the uniform "
                           "excitation is relative to the ground; expected either prescribed dofs or ground_motion)");
     if (any_springs && m.damping.integration == DampingIntegration::implicit_)

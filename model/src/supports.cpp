@@ -19,6 +19,7 @@ bool Support::has_prescribed() const {
 double Support::prescribed_at(const Model& m, int c, double t) const {
   const auto k = static_cast<std::size_t>(c);
   const int f = prescribed_function[k];
+  if (f == kGroundMotionFunction) return m.ground_displacement_at(node, t)[k];  // (D23 / F15), c < 3
   return prescribed_value[k] * (f >= 0 ? m.functions[static_cast<std::size_t>(f)](t) : 1.0);
 }
 

@@ -98,11 +98,11 @@ TEST_F(DataModels, FrameUnderElCentroIsThePaperFrame) {
   EXPECT_EQ(m.damping.type, DampingType::rayleigh);
   EXPECT_NEAR(m.damping.alpha, 0.32625, 0.32625 * kRel);
   EXPECT_NEAR(m.damping.beta, 7.663e-3, 7.663e-3 * kRel);
-  ASSERT_TRUE(m.ground_motion.has_value());
+  ASSERT_EQ(m.ground_motions.size(), 1u);
   double peak = 0;
-  for (double a : m.ground_motion->acc) peak = std::max(peak, std::abs(a));
+  for (double a : m.ground_motions[0].acc) peak = std::max(peak, std::abs(a));
   EXPECT_NEAR(peak, 1.5 * 9.80665, 1e-9);  // the record scaled to 1.5 g
-  EXPECT_NEAR(m.ground_motion->duration, 12.0, 1e-9);
+  EXPECT_NEAR(m.ground_motions[0].duration, 12.0, 1e-9);
   EXPECT_NEAR(m.analysis.duration, 12.0, 1e-9);
   EXPECT_NEAR(m.analysis.output_interval, 0.01, 1e-12);
 }

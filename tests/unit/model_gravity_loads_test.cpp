@@ -125,7 +125,7 @@ TEST(ModelGravityLoads, TheFrameGravityVariantIsThePapersFrameWithGravity) {
   EXPECT_EQ(a.nodes, b.nodes);
   ASSERT_EQ(a.members.size(), b.members.size());
   EXPECT_EQ(a.supports.size(), b.supports.size());
-  EXPECT_EQ(a.ground_motion->acc, b.ground_motion->acc);
+  EXPECT_EQ(a.ground_motions[0].acc, b.ground_motions[0].acc);
   EXPECT_EQ(a.damping.alpha, b.damping.alpha);
   EXPECT_EQ(a.damping.beta, b.damping.beta);
   EXPECT_EQ(a.analysis.duration, b.analysis.duration);

@@ -152,8 +152,8 @@ TEST(ModelReader, GroundMotionIsConvertedScaledAndClipped) {
   doc["ground_motion"] = json::parse(R"js({"file": "rec.dat", "format": "values", "dt": 0.1, "units": "g",
                                          "target_peak": 1.5, "direction": [2, 0, 0], "duration": 0.45})js");
   const Model m = memdem::model::model_from_json(doc, "bend.json", dir);
-  ASSERT_TRUE(m.ground_motion.has_value());
-  const auto& g = *m.ground_motion;
+  ASSERT_EQ(m.ground_motions.size(), 1u);
+  const auto& g = m.ground_motions[0];
   EXPECT_DOUBLE_EQ(g.dt, 0.1);
   EXPECT_NEAR(g.scale, 3.0, 1e-15);  // 1.5 g / 0.5 g
   EXPECT_TRUE(g.direction.isApprox(Eigen::Vector3d::UnitX()));
@@ -173,9 +173,9 @@ TEST(ModelReader, GroundMotionFallsBackToMemdemDataPath) {
   setenv("MEMDEM_DATA_PATH", data.c_str(), 1);
   const Model m = memdem::model::model_from_json(doc, "bend.json", dir);
   unsetenv("MEMDEM_DATA_PATH");
-  ASSERT_TRUE(m.ground_motion.has_value());
-  EXPECT_NEAR(m.ground_motion->acc[2], -4.0, 1e-15);
-  EXPECT_NEAR(m.ground_motion->duration, 0.02, 1e-15);
+  ASSERT_EQ(m.ground_motions.size(), 1u);
+  EXPECT_NEAR(m.ground_motions[0].acc[2], -4.0, 1e-15);
+  EXPECT_NEAR(m.ground_motions[0].duration, 0.02, 1e-15);
 }
 
 TEST(ModelReader, MassesMomentsAndFunctionsConvertFromFileUnits) {
@@ -207,10 +207,10 @@ TEST(ModelReader, RecordUnitsAreIndependentOfTheModelLengthUnit) {
   doc["ground_motion"] = json::parse(R"js({"file": "rec.dat", "format": "values", "dt": 0.5, "units": "m/s2",
                                            "direction": [0, 0, 1]})js");
   const Model m = memdem::model::model_from_json(doc, "bend.json", dir);
-  ASSERT_TRUE(m.ground_motion.has_value());
-  EXPECT_DOUBLE_EQ(m.ground_motion->acc[2], 3.0);
-  EXPECT_DOUBLE_EQ(m.ground_motion->scale, 1.0);
-  EXPECT_DOUBLE_EQ(m.ground_motion->duration, 1.0);
+  ASSERT_EQ(m.ground_motions.size(), 1u);
+  EXPECT_DOUBLE_EQ(m.ground_motions[0].acc[2], 3.0);
+  EXPECT_DOUBLE_EQ(m.ground_motions[0].scale, 1.0);
+  EXPECT_DOUBLE_EQ(m.ground_motions[0].duration, 1.0);
 }
 
 TEST(ModelReader, OverridesChangeValuesByDottedPath) {

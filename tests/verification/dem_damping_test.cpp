@@ -185,7 +185,7 @@ TEST(DemDamping, FrameModalDampingRatiosFollowRayleighWithBothTreatments) {
   // The six-storey frame with 2 bonds per member (issue 8 table, first row) and the paper's alpha, beta,
   // free vibration (no ground motion): the first three modes.
   model::Model model = load_frame(3.0, 1.0);
-  model.ground_motion.reset();
+  model.ground_motions.clear();
   FreeVibrationCase c;
   c.alpha = model.damping.alpha;
   c.beta = model.damping.beta;

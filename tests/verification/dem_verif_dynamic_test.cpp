@@ -280,7 +280,8 @@ TEST(DemVerifBaseExcitation, PortalSteadyStateAmplitudeMatchesSingleMode) {
   gm.duration = duration;
   const int ns = static_cast<int>(std::ceil(duration / gm.dt)) + 2;
   for (int k = 0; k < ns; ++k) gm.acc.push_back(kGroundAcc * std::sin(w * k * gm.dt));
-  m.ground_motion = gm;
+  gm.integrate();
+  m.ground_motions = {gm};
   set_dynamic(m, duration, T1 / 200);
   const std::filesystem::path out = scratch_dir("portal");
   const nlohmann::json s = run_dem(m, out);

@@ -109,7 +109,8 @@ TEST(FemBaseExcitation, HarmonicGroundAccelerationGivesTheSingleModeSteadyState)
   gm.direction = Eigen::Vector3d::UnitX();
   gm.duration = duration + gm.dt;
   for (long k = 0; k * gm.dt <= gm.duration + gm.dt; ++k) gm.acc.push_back(A * std::sin(w * k * gm.dt));
-  m.ground_motion = gm;
+  gm.integrate();
+  m.ground_motions = {gm};
   const auto dir = run_to(m, "harmonic");
   const auto t = column(dir / "history.csv", "time_s"), u = column(dir / "history.csv", "top.ux_m");
   ASSERT_GT(t.size(), 2000u);
@@ -156,9 +157,9 @@ TEST(FemBaseExcitation, ElCentroPeakOfAOneSecondTwoPercentColumnIsChoprasSpectra
     doc["ground_motion"] = {{"file", record}, {"format", "values"}, {"dt", 0.02}, {"units", "g"}, {"scale", scale},
                             {"direction", {1, 0, 0}}, {"duration", duration}};
     const auto m = fem_test::build(doc);
-    ASSERT_TRUE(m.ground_motion);
+    ASSERT_EQ(m.ground_motions.size(), 1u);
     double t_sdof = 0;
-    const double sdof = sdof_peak(*m.ground_motion, 2 * M_PI, 0.02, duration, &t_sdof);
+    const double sdof = sdof_peak(m.ground_motions[0], 2 * M_PI, 0.02, duration, &t_sdof);
     EXPECT_NEAR(sdof / (scale * chopra), 1.0, 2e-3) << "the record as read reproduces Chopra's value (3 digits)";
     const auto dir = run_to(m, "elcentro_sdof");
     const auto t = column(dir / "history.csv", "time_s"), u = column(dir / "history.csv", "top.ux_m");
@@ -177,13 +178,13 @@ TEST(FemBaseExcitation, SixStoreyFrameTopFollowsItsFirstModeAsAnSdof) {
   // top-corner x displacement is dominated by mode 1 (x translation): Gamma1 phi1(top) times the SDOF peak
   // with omega1 and xi(omega1) = alpha/(2 omega1) + beta omega1/2.
   const auto m = memdem::model::load_model(std::string(MEMDEM_SOURCE_DIR) + "/data/models/frame6_elcentro.json");
-  ASSERT_TRUE(m.ground_motion);
+  ASSERT_EQ(m.ground_motions.size(), 1u);
   const json ms = memdem::fem_ref::modal(m, 6, {})["modal"];
   const double w1 = ms["omega_rad_s"][0].get<double>();
   const double gp = ms["participation"][0][0].get<double>() * ms["station_shapes"][0]["top_corner"][0].get<double>();
   const double xi1 = m.damping.alpha / (2 * w1) + m.damping.beta * w1 / 2;
   double t_sdof = 0;
-  const double sdof = gp * sdof_peak(*m.ground_motion, w1, xi1, m.analysis.duration, &t_sdof);
+  const double sdof = gp * sdof_peak(m.ground_motions[0], w1, xi1, m.analysis.duration, &t_sdof);
   const auto dir = run_to(m, "frame6");
   const auto t = column(dir / "history.csv", "time_s"), u = column(dir / "history.csv", "top_corner.ux_m");
   double peak = 0, t_peak = 0;

@@ -108,9 +108,13 @@ class System {
   /// Sets f_ext, t_ext at time t [s] (dead loads x functions) or, with `factor`, reference loads x factor.
   void set_loads(double t);
   void set_static_loads(double factor);
-  /// Ground acceleration of this step [m/s^2] along `ground_direction` (relative formulation).
-  double ground_acc = 0;
-  Eigen::Vector3d ground_direction{1, 0, 0};
+  /// Uniform ground acceleration of this step [m/s^2] (relative formulation, THEORY 1.7); zero under a
+  /// multi-support excitation, whose supports move instead (D23).
+  Eigen::Vector3d ground_acc = Eigen::Vector3d::Zero();
+  /// (D23) Multi-support excitation with mass-proportional damping: the quasi-static velocity of every particle
+  /// at the lagged time (rows 0-2 [m/s], 3-5 [rad/s], global) that the mass dashpot acts relative to; empty:
+  /// zero (the dashpot acts on the velocity itself).
+  Eigen::Matrix<double, 6, Eigen::Dynamic> quasi_static_velocity;
 
   /// Evaluates all bonds at the current u, q (dq consumed), in parallel over bonds.
   void evaluate_bonds();

@@ -13,11 +13,19 @@
 namespace memdem::fem_ref {
 
 /// Times in (0, duration] at which the external load may change slope or jump (F6): the kinks and jumps of
-/// every time function a load uses, the end of the ground-motion record, and the record's samples k dt.
+/// every time function a load uses, the start and end of every ground-motion record, and each record's samples
+/// time_shift + k dt.
 struct LoadBreakpoints {
-  std::vector<double> times;  ///< function kinks and jumps, record end, and the duration [s]; sorted, unique
-  double sample_dt = 0;       ///< ground-motion sample interval [s]; 0: no record
-  double sample_end = 0;      ///< last sample time in use [s]
+  std::vector<double> times;  ///< function kinks and jumps, record starts and ends, the duration [s]; sorted, unique
+  double sample_dt = 0;       ///< first ground-motion component: sample interval [s]; 0: no record
+  double sample_end = 0;      ///< its last sample time in use [s]
+  double sample_start = 0;    ///< its first sample time (the time shift) [s]
+  struct Samples {
+    double start = 0, dt = 0, end = 0;
+  };
+  std::vector<Samples> more_samples;  ///< the other components' sample grids
+  /// The smallest sample interval of any record [s]; 0: no record.
+  double min_sample_dt() const;
   /// The first breakpoint later than t + tol (the duration at the latest).
   double next_after(double t, double tol) const;
 };

@@ -74,6 +74,10 @@ struct Model;
 /// Indices into Member::released[end].
 constexpr int kReleaseTorsion = 0, kReleaseMy = 1, kReleaseMz = 2;
 
+/// Prescribed-DOF function index of a support DOF moved by a multi-support ground motion (D23 / F15):
+/// Support::prescribed_at gives the ground displacement there, Support::prescribed_static 0.
+constexpr int kGroundMotionFunction = -2;
+
 /// Degrees of freedom in the order ux uy uz rx ry rz (global axes).
 struct Support {
   int node = -1;
@@ -91,7 +95,12 @@ struct Support {
   bool has_prescribed() const;
   /// Prescribed value of DOF c at time t (dynamics, functions applied) or for load factor `*factor` (statics).
   double prescribed_at(const Model& m, int c, double t) const;
-  double prescribed_static(int c, double factor) const { return prescribed_value[static_cast<std::size_t>(c)] * factor; }
+  double prescribed_static(int c, double factor) const {
+    const auto k = static_cast<std::size_t>(c);
+    return prescribed_function[k] == kGroundMotionFunction ? 0.0 : prescribed_value[k] * factor;
+  }
+  /// Some DOF is moved by a multi-support ground motion (prescribed with kGroundMotionFunction).
+  bool ground_driven() const;
 };
 
 struct NodalMass {
@@ -135,16 +144,33 @@ struct MemberLoad {
   bool permanent = false;
 };
 
-/// Uniform base excitation (relative formulation, THEORY 1.7).
+/// One ground-motion component (doc/model-schema.md `ground_motion`): a record along a direction, delayed by
+/// `time_shift`, moving every support (uniform excitation: relative formulation, THEORY 1.7) or a group of
+/// supports (multi-support excitation: total formulation, doc/theory.md D23 / F15).
 struct GroundMotion {
   std::string file;          ///< resolved path of the record
   double dt = 0;             ///< record sample interval [s]
-  std::vector<double> acc;   ///< samples [m/s^2] after scaling; sample k at t = k dt
+  std::vector<double> acc;   ///< samples [m/s^2] after scaling; sample k at t = time_shift + k dt
   Eigen::Vector3d direction{1, 0, 0};  ///< unit vector
-  double duration = 0;       ///< [s]: zero acceleration after it (<= record length)
+  double duration = 0;       ///< [s] of the record: zero acceleration after time_shift + duration
   double scale = 1;          ///< factor applied to the file's values (after unit conversion)
-  /// Ground acceleration magnitude a_g(t) [m/s^2], linear between samples, zero after `duration`.
+  double time_shift = 0;     ///< [s] >= 0: the record starts at t = time_shift (zero before)
+  std::vector<int> supports; ///< node indices of the supports it moves (multi-support); empty: every support
+  /// Ground acceleration magnitude a_g(t) [m/s^2], linear between samples, zero before time_shift and after
+  /// time_shift + duration.
   double operator()(double t) const;
+  /// Its exact integrals from rest at t = 0 (a_g piecewise linear: v piecewise quadratic, d cubic) [m/s], [m];
+  /// after the record v stays at its end value (a record's baseline drift is kept, not corrected).
+  /// Need integrate() after acc, dt, duration are set (the reader calls it).
+  double velocity(double t) const;
+  double displacement(double t) const;
+  void integrate();
+  /// Largest |displacement| over [0, t_end] [m] (at the samples and at t_end).
+  double peak_displacement(double t_end) const;
+
+ private:
+  std::vector<double> vel_, disp_;  ///< at the samples (integrate())
+  void local(double t, double& v, double& d) const;
 };
 
 enum class DampingType { none, rayleigh };
@@ -251,7 +277,8 @@ struct Model {
   std::vector<NodalMass> masses;
   std::vector<TimeFunction> functions;
   std::vector<NodalLoad> loads;
-  std::optional<GroundMotion> ground_motion;
+  /// Ground-motion components (doc/model-schema.md `ground_motion`); empty: none.
+  std::vector<GroundMotion> ground_motions;
   Damping damping;
   Analysis analysis;
   Discretization discretization;
@@ -261,6 +288,19 @@ struct Model {
   std::vector<MemberLoad> member_loads;
 
   std::size_t n_nodes() const { return nodes.size(); }
+  /// Some ground-motion component moves a group of supports: multi-support excitation, total formulation (the
+  /// supports' fixed translations follow their ground displacement, D23 / F15). False: uniform excitation
+  /// (relative formulation, every support alike) or none.
+  bool multi_support_excitation() const;
+  /// Uniform excitation: the ground acceleration vector sum_k direction_k a_k(t) [m/s^2] (zero without one).
+  Eigen::Vector3d ground_acceleration(double t) const;
+  /// Multi-support excitation: the ground displacement / velocity vector under support node `node` (the sum of
+  /// the components that move it) [m], [m/s].
+  Eigen::Vector3d ground_displacement_at(int node, double t) const;
+  Eigen::Vector3d ground_velocity_at(int node, double t) const;
+  Eigen::Vector3d ground_acceleration_at(int node, double t) const;
+  /// Whether component k moves support node `node`.
+  bool ground_moves(std::size_t k, int node) const;
   std::size_t n_members() const { return members.size(); }
   /// Index of the node with this id, or -1.
   int find_node(const std::string& id) const;

@@ -26,6 +26,13 @@ void write_file_atomic(const std::filesystem::path& file, std::string_view conte
 /// atomically (write_file_atomic). Non-finite numbers become `null` (JSON has no NaN).
 void write_json_atomic(const std::filesystem::path& file, const nlohmann::json& doc);
 
+struct Model;
+/// The summary's `ground_motion` block, one writer for every solver (null without a ground motion): the
+/// formulation (relative for a uniform excitation, total for a multi-support one, D23 / F15) and per
+/// component the record, scale, direction, time shift, supports moved, and its peak acceleration, peak
+/// displacement and end velocity over [0, t_end] (a non-zero end velocity is the record's baseline drift).
+nlohmann::json ground_motion_summary(const Model& m, double t_end);
+
 /// Text of a double that reads back bitwise equal (shortest round-trip, std::to_chars); `nan`, `inf`, `-inf`
 /// for non-finite values.
 std::string format_double(double x);
