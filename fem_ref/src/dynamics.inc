@@ -78,11 +78,13 @@ class Dynamics {
       }
       uniform_ground_ = true;
     }
-    if (m.multi_support_excitation() && ra_ > 0) ground_influence();
+    if (m.multi_support_excitation()) ground_influence();
   }
 
   /// (F15) iota_k = e_k + x, K0 x = -K0 e_k on the free DOFs, e_k the unit ground displacement along
-  /// direction_k on the DOFs component k moves: the quasi-static response of the linear structure.
+  /// direction_k on the DOFs component k moves: the quasi-static response of the linear structure (for the
+  /// mass dashpot and for the response scale of F6). Without mass-proportional damping a singular K0 (a part
+  /// no support holds) leaves iota empty.
   void ground_influence() {
     std::vector<Matrix12d>& Ke = an_.element_tangents();
     Ke = K0e_;
@@ -90,6 +92,7 @@ class Dynamics {
     try {
       an_.factorize_tangent();
     } catch (const NumericalError& ex) {
+      if (ra_ == 0) return;
       throw InputError(m_.source_file, "damping",
                        std::string("mass-proportional damping under a multi-support excitation is relative to the "
                                    "quasi-static response to the support motions (F15), but the initial stiffness is "
@@ -194,14 +197,39 @@ class Dynamics {
   }
   /// The measure of the Zienkiewicz-Xie local error estimate of the step n -> t (F6),
   /// e = h^2 (beta - 1/6) (a_{n+1} - a_n) for translations and with the body A for rotations.
-  double local_error(const DynState& n, const DynState& t, double h) const {
+  /// (F15) With a multi-support excitation both the measure and the estimate are taken about the quasi-static
+  /// motion sum_k iota_k u_k(t) (translations of the estimate): the dynamic part, as the relative formulation
+  /// measures it; otherwise the support motion (30x the drift on the frame test) loosened the step control.
+  double local_error(const DynState& n, const DynState& t, double h, double t0, double t1) const {
     const double c = h * h * (beta_ - 1.0 / 6.0);
     std::vector<Vector3d> eu(n.a.size()), et(n.a.size());
+    VectorXd da;
+    if (!iota_.empty()) {
+      da = VectorXd::Zero(n_);
+      for (std::size_t k = 0; k < iota_.size(); ++k) da += (m_.ground_motions[k](t1) - m_.ground_motions[k](t0)) * iota_[k];
+    }
     for (std::size_t v = 0; v < n.a.size(); ++v) {
       eu[v] = c * (t.a[v] - n.a[v]);
+      if (da.size() > 0)
+        for (int i = 0; i < 3; ++i) eu[v][i] -= c * da[an_.sys().dof(static_cast<int>(v), i)];
       et[v] = c * (t.A[v] - n.A[v]);
     }
     return std::abs(largest(eu, et));
+  }
+  /// The measure of a state at time t: about the quasi-static motion with a multi-support excitation (F15).
+  double largest(const FemState& s, double t) const {
+    if (iota_.empty()) return largest(s);
+    VectorXd qs = VectorXd::Zero(n_);
+    for (std::size_t k = 0; k < iota_.size(); ++k) qs += m_.ground_motions[k].displacement(t) * iota_[k];
+    std::vector<Vector3d> u(s.u.size()), th(s.q.size());
+    for (std::size_t v = 0; v < s.u.size(); ++v) {
+      th[v] = quat_log(s.q[v]);
+      for (int i = 0; i < 3; ++i) {
+        u[v][i] = s.u[v][i] - qs[an_.sys().dof(static_cast<int>(v), i)];
+        th[v][i] -= qs[an_.sys().dof(static_cast<int>(v), 3 + i)];
+      }
+    }
+    return largest(u, th);
   }
 
   /// A jump df of the external load at a committed step end (F6): u and v are continuous, the acceleration
@@ -262,9 +290,16 @@ class Dynamics {
       for (double a : g.acc) peak = std::max(peak, std::abs(a));
       loads.push_back(peak * (g.direction[0] * Mr_[0] + g.direction[1] * Mr_[1] + g.direction[2] * Mr_[2]));
     }
-    // (F15) a multi-support excitation moves the supports by up to its peak ground displacement
+    // (F15) a multi-support excitation: the dynamic part of the response is driven by -M iota_k a_k (as the
+    // relative formulation's -M r a_g), so the same scale; without iota (a part no support holds) the peak
+    // ground displacement.
     double ground = 0;
-    if (m_.multi_support_excitation())
+    for (std::size_t k = 0; k < iota_.size(); ++k) {
+      double peak = 0;
+      for (double a : m_.ground_motions[k].acc) peak = std::max(peak, std::abs(a));
+      loads.push_back(peak * (an_.mass() * iota_[k]));
+    }
+    if (m_.multi_support_excitation() && iota_.empty())
       for (const model::GroundMotion& g : m_.ground_motions) ground = std::max(ground, g.peak_displacement(T));
     if (loads.empty()) return ground;
     std::vector<Matrix12d>& Ke = an_.element_tangents();
@@ -436,7 +471,8 @@ class Dynamics {
   /// C v at time t (F15: the mass part relative to the quasi-static velocity of a multi-support excitation).
   VectorXd damping_force(const VectorXd& vel, double t) const {
     if (ra_ == 0 && rb_ == 0) return VectorXd::Zero(n_);
-    if (!iota_.empty()) return ra_ * (an_.mass() * (vel - quasi_static_velocity(t))) + rb_ * (K_damp_ * vel);
+    if (ra_ > 0 && !iota_.empty())
+      return ra_ * (an_.mass() * (vel - quasi_static_velocity(t))) + rb_ * (K_damp_ * vel);
     return ra_ * (an_.mass() * vel) + rb_ * (K_damp_ * vel);
   }
 
@@ -651,7 +687,8 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
     }
     double rho = 0;
     if (rule.adaptive) {  // (F6)
-      const double D = std::max({D_run, dyn.largest(trial.s), D_static}), e = dyn.local_error(cur, trial, h);
+      const double D = std::max({D_run, dyn.largest(trial.s, t1), D_static}),
+                   e = dyn.local_error(cur, trial, h, t, t1);
       rho = e == 0 ? 0.0 : e / (std::max(D, 1e-300) * rule.tolerance * (h / T));
     }
     const StepController::Verdict verdict = ctl.converged(h, rho, it);
@@ -682,7 +719,7 @@ json run_dynamic(const model::Model& m, FemAnalysis& a, const std::filesystem::p
     ++n_steps;
     ++a.stats().steps;
     if (rule.adaptive) {
-      D_run = std::max(D_run, dyn.largest(cur.s));
+      D_run = std::max(D_run, dyn.largest(cur.s, t));
     }
     if (one_sided) {
       fext_n = dyn.external_right(t1, merge);

@@ -187,13 +187,10 @@ TEST(DemSystem, FusedKickDriftPassEqualsKickThenDrift) {
   const auto st = memdem::dem::stable_step(d, d.particles, 0.3, 1e-6);
   for (bool total : {false, true}) {
     System a(m, d), b(m, d);
-    for (System* s : {&a, &b}) {
-      set_up(*s, 0.8 * st.dt, 0.3, 1e-6, total);
-      s->ground_direction = Eigen::Vector3d(1, 0, 0);
-    }
+    for (System* s : {&a, &b}) set_up(*s, 0.8 * st.dt, 0.3, 1e-6, total);
     for (int k = 0; k < 300; ++k) {
       for (System* s : {&a, &b}) {
-        s->ground_acc = 5.0 * std::sin(2e3 * k * s->dt);
+        s->ground_acc = Eigen::Vector3d(5.0 * std::sin(2e3 * k * s->dt), 0, 0);
         s->evaluate_bonds();
       }
       a.advance();
