@@ -113,10 +113,9 @@ int cmd_validate(const ModelOptions& o) {
 
 int cmd_dem(const ModelOptions& o, int threads, const std::function<void()>& start_runtime) {
   model::Model m = load(o);
-  // The DEM needs the FEM runtime (MPI, deal.II) only for omega0 "auto" (a FEM modal analysis): starting MPI
-  // costs ~0.7 s of wall time, a tenth of the frame's whole DEM run.
-  if (m.damping.omega0_auto) start_runtime();
-  resolve_auto_damping(m);
+  // omega0 "auto" from the DEM's own modal analysis (D18): no FEM runtime (MPI, deal.II: ~0.7 s to start).
+  (void)start_runtime;
+  resolve_auto_damping_dem(m);
   print_model_settings(m, "dem");
   dem::RunOptions ro;
   ro.out_dir = out_dir(o, m);

@@ -551,9 +551,9 @@ nlohmann::json run(const model::Model& model, const RunOptions& options) {
   check_input(model, disc);  // refused before anything is written
   if (model.damping.type == model::DampingType::rayleigh && model.damping.omega0_auto && !(model.damping.omega0 > 0))
     throw InputError(model.source_file, "damping.omega0",
-                     "\"auto\" needs the fundamental frequency from a modal analysis, which the DEM does not "
-                     "run (value \"auto\"; expected omega0 in rad/s, or alpha and beta; memdem dem and compare "
-                     "resolve it with the FEM)");
+                     "\"auto\" needs the fundamental frequency from a modal analysis, which dem::run does not "
+                     "run itself (value \"auto\"; expected omega0 in rad/s, or alpha and beta; memdem dem resolves "
+                     "it with the DEM's modal analysis D18, compare with the FEM's)");
   summary["analysis"] = is_static ? "static" : "dynamic";
   summary["model_file"] = model.source_file;
   summary["threads"] = options.threads;
