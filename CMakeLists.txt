@@ -29,6 +29,7 @@ set(MEMDEM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
 add_subdirectory(model)
 add_subdirectory(dem)
 add_subdirectory(fem_ref)
+add_subdirectory(ccx_ref)
 add_subdirectory(compare)
 
 option(MEMDEM_BUILD_TESTS "Build the GoogleTest suites" ON)

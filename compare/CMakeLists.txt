@@ -6,7 +6,7 @@ if(NOT compare_sources)  # a library with no sources yet still configures
 endif()
 add_library(compare STATIC ${compare_sources})
 target_include_directories(compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(compare PUBLIC model dem fem_ref CLI11::CLI11 GSL::gsl MPI::MPI_CXX)
+target_link_libraries(compare PUBLIC model dem fem_ref ccx_ref CLI11::CLI11 GSL::gsl MPI::MPI_CXX)
 # The plot script by absolute path: __FILE__ is relative to the build folder when ccache rewrites paths
 # (base_dir), and the program runs from anywhere.
 target_compile_definitions(compare PRIVATE

@@ -10,6 +10,7 @@ packages=(
   libeigen3-dev                                                  # dem: linear algebra
   libdeal.ii-dev libsundials-dev                                 # fem_ref: deal.II 9.4 (UMFPACK, LAPACK, ARPACK, MPI)
   libarpack2-dev                                                 # dem: ARPACK for the DEM modal analysis (D18)
+  calculix-ccx                                                   # ccx_ref: CalculiX 2.20, the third reference (issue 15)
   libopenmpi-dev openmpi-bin                                     # MPI (deal.II, parameter studies)
   libgsl-dev                                                     # compare: splines, FFT, fits
   libvtk9-dev                                                    # VTK XML output

@@ -27,5 +27,6 @@ endfunction()
 memdem_test_suite(model model ${VTK_LIBRARIES})
 memdem_test_suite(dem dem)
 memdem_test_suite(fem fem_ref)
+memdem_test_suite(ccx ccx_ref)
 memdem_test_suite(cli compare)
 add_subdirectory(redteam)  # RedTeam.Quick (label redteam): issue 13, tests/redteam/README.md

@@ -24,6 +24,7 @@
 #include "compare/version.h"
 #include "model/run_control.h"
 #include "dem/dem.h"
+#include "ccx_ref/ccx.h"
 #include "fem_ref/fem.h"
 #include "model/errors.h"
 #include "model/reader.h"
@@ -133,6 +134,30 @@ int cmd_fem(const ModelOptions& o) {
   ro.out_dir = out_dir(o, m);
   const nlohmann::json summary = fem_ref::run(m, ro);
   print_summary(summary, ro.out_dir / "fem");
+  return 0;
+}
+
+int cmd_ccx(const ModelOptions& o) {
+  const model::Model m = load(o);
+  ccx_ref::RunOptions ro;
+  ro.out_dir = out_dir(o, m);
+  const nlohmann::json s = ccx_ref::run(m, ro);
+  std::printf("ccx %s analysis of '%s': %s in %.3f s (%d B32R elements; deck %s)\n", s.value("analysis", "?").c_str(),
+              m.name.c_str(), s.value("status", "?").c_str(), s.value("wall_time_s", 0.0),
+              s.at("ccx").at("elements").get<int>(), s.at("ccx").at("deck").get<std::string>().c_str());
+  if (s.contains("modal")) {
+    const auto& f = s.at("modal").at("frequencies_hz");
+    for (std::size_t k = 0; k < f.size(); ++k) std::printf("  mode %zu: %.6g Hz\n", k + 1, f[k].get<double>());
+  } else if (s.contains("static") && !s.at("static").at("levels").empty()) {
+    const auto& last = s.at("static").at("levels").back();
+    std::printf("load factor %g:\n", last.at("load_factor").get<double>());
+    for (const auto& [name, v] : last.at("stations").items()) {
+      const auto& u = v.at("displacement");
+      std::printf("  %-12s u = (%.6g, %.6g, %.6g) m\n", name.c_str(), u[0].get<double>(), u[1].get<double>(),
+                  u[2].get<double>());
+    }
+  }
+  std::printf("outputs: %s\n", (ro.out_dir / "ccx").string().c_str());
   return 0;
 }
 
@@ -251,7 +276,7 @@ int run_cli(int argc, char** argv) {
     };
   };
 
-  ModelOptions dem_o, fem_o, cmp_o, modal_o, validate_o;
+  ModelOptions dem_o, fem_o, ccx_o, cmp_o, modal_o, validate_o;
   int threads = 0, n_modes = 0;
   std::string study_file, study_out;
 
@@ -266,6 +291,11 @@ int run_cli(int argc, char** argv) {
     start_runtime();
     return cmd_fem(fem_o);
   }));
+
+  CLI::App* ccx_cmd =
+      app.add_subcommand("ccx", "CalculiX reference analysis (static NLGEOM or modal; B32R beams; issue 15)");
+  add_model_options(*ccx_cmd, ccx_o);
+  ccx_cmd->callback(guarded([&] { return cmd_ccx(ccx_o); }));
 
   CLI::App* modal_cmd = app.add_subcommand("modal", "natural frequencies and modes (FEM)");
   add_model_options(*modal_cmd, modal_o);
