@@ -21,6 +21,7 @@
 #include "compare/generate_command.h"
 #include "compare/modal_compare.h"
 #include "compare/summary_print.h"
+#include "compare/three_way.h"
 #include "compare/version.h"
 #include "model/run_control.h"
 #include "dem/dem.h"
@@ -28,6 +29,7 @@
 #include "fem_ref/fem.h"
 #include "model/errors.h"
 #include "model/reader.h"
+#include "model/writers.h"
 
 namespace memdem::compare {
 namespace {
@@ -350,6 +352,12 @@ int run_cli(int argc, char** argv) {
                       "reference-table spec (JSON, doc/reference-spec.md); default: "
                       "<model folder>/../references/<model name>.references.json if present");
   cmp_cmd->add_option("--threads", threads, "DEM OpenMP threads (default: all cores)")->check(integer_at_least(0));
+  std::string cmp_solvers = "dem,fem";
+  cmp_cmd->add_option("--solvers", cmp_solvers,
+                      "dem,fem (default) or dem,fem,ccx: CalculiX as a third reference on the FEM's mesh (static "
+                      "models; C13 between every pair in report.md)")
+      ->check(CLI::IsMember({"dem,fem", "fem,dem", "dem,fem,ccx", "dem,ccx,fem", "fem,dem,ccx", "fem,ccx,dem",
+                             "ccx,dem,fem", "ccx,fem,dem"}));
   cmp_cmd->add_flag("--no-plots", cmp_no_plots, "skip the matplotlib plots");
   cmp_cmd->add_flag("--field-histories", cmp_opts.keep_field_histories,
                     "keep every particle's history columns in dem/ and fem/history.csv (9 per particle and "
@@ -366,8 +374,26 @@ int run_cli(int argc, char** argv) {
     cmp_opts.plots = !cmp_no_plots;
     cmp_opts.references = cmp_reference.empty() ? references_for_model(cmp_o.model_file, m.name)
                                                  : load_reference_file(cmp_reference);
-    const nlohmann::json report = run_compare(m, cmp_opts);
+    const bool with_ccx = cmp_solvers.find("ccx") != std::string::npos;
+    std::optional<model::Model> ccx_model;
+    if (with_ccx) {  // refused before anything runs
+      if (m.analysis.type != model::AnalysisType::static_)
+        throw InputError(m.source_file, "analysis.type",
+                         "--solvers with ccx compares static analyses only so far (value \"" +
+                             std::string(m.analysis.type == model::AnalysisType::dynamic ? "dynamic" : "modal") +
+                             "\"; expected \"static\")");
+      ccx_model = cmp_opts.mode == CompareMode::matched ? matched_fem_model(m) : m;
+      ccx_ref::check_supported(*ccx_model);
+    }
+    nlohmann::json report = run_compare(m, cmp_opts);
+    if (with_ccx) {
+      report["three_way"] = three_way(m, *ccx_model, cmp_opts.out_dir);
+      const std::filesystem::path cdir = cmp_opts.out_dir / "compare";
+      model::write_json_atomic(cdir / "report.json", report);
+      model::write_file_atomic(cdir / "report.md", report_markdown(report) + three_way_markdown(report["three_way"]));
+    }
     print_compare_summary(report, std::cout);
+    if (with_ccx) print_three_way(report["three_way"], std::cout);
     const std::string verdict = report.value("verdict", "");
     return verdict == "outside" || verdict == "reference_too_coarse" ? 4 : 0;
   }));

@@ -1,0 +1,91 @@
+/// Three-way agreement on the 45-degree bend (issue 15): the DEM, the FEM reference and CalculiX (B32R, its
+/// own section properties and kinematics) on data/models/bend45_static.json, each against the continuum
+/// solution (Reissner rod, GJ with the published polar J = 1/6, shared/reference/benchmarks.md) and every pair
+/// against each other, at P = 300, 450, 600 N.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include <unistd.h>
+
+#include "ccx_ref/ccx.h"
+#include "dem/dem.h"
+#include "fem_ref/fem.h"
+#include "model/reader.h"
+#include "unit/cli_test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+/// Continuum tip positions [cm] (benchmarks.md, "Reissner, GA = 5e6, GJ = 8.3333e5 (main)").
+const Eigen::Vector3d kContinuum[3] = {{22.2448, 58.7791, 40.1919}, {18.5082, 52.2386, 48.5029},
+                                       {15.6848, 47.1504, 53.4749}};
+const Eigen::Vector3d kTip0(29.289321881345245, 70.71067811865474, 0.0);  // [cm]
+
+Eigen::Vector3d tip(const json& summary, std::size_t level) {
+  const json& u = summary.at("static").at("levels").at(level).at("stations").at("tip").at("displacement");
+  return 100.0 * Eigen::Vector3d(u[0].get<double>(), u[1].get<double>(), u[2].get<double>());  // [cm]
+}
+
+}  // namespace
+
+TEST(ThreeWay, BendAgreesBetweenDemFemAndCalculix) {
+  const fs::path dir = fs::temp_directory_path() / ("memdem_three_way_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const auto m = memdem::model::load_model(fs::path(MEMDEM_SOURCE_DIR) / "data/models/bend45_static.json");
+  memdem::dem::RunOptions od;
+  od.out_dir = dir;
+  od.threads = 1;
+  const json sd = memdem::dem::run(m, od);
+  memdem::fem_ref::RunOptions of;
+  of.out_dir = dir;
+  const json sf = memdem::fem_ref::run(m, of);
+  const json sc = memdem::ccx_ref::run(m, {dir});
+  const char* names[3] = {"dem", "fem", "ccx"};
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Eigen::Vector3d u[3] = {tip(sd, k), tip(sf, k), tip(sc, k)};
+    const double scale = (kContinuum[k] - kTip0).norm();  // the tip's displacement [cm]
+    std::printf("P = %.0f N: tip displacement %.3f cm; error against the continuum (relative):", 300 * (1 + 0.5 * k),
+                scale);
+    for (int s = 0; s < 3; ++s) {
+      const double e = (kTip0 + u[s] - kContinuum[k]).norm() / scale;
+      std::printf(" %s %.2e", names[s], e);
+      // benchmarks.md's suggested tolerance for 8-16 elements; the DEM's 11 particles, the FEM's 8 linear and
+      // CalculiX's 8 quadratic elements are all well inside it
+      EXPECT_LT(e, 5e-3) << names[s] << " at level " << k;
+    }
+    std::printf("; pairs:");
+    for (int a = 0; a < 3; ++a)
+      for (int b = a + 1; b < 3; ++b) {
+        const double e = (u[a] - u[b]).norm() / scale;
+        std::printf(" %s-%s %.2e", names[a], names[b], e);
+        EXPECT_LT(e, 2e-3) << names[a] << " vs " << names[b] << " at level " << k;
+      }
+    std::printf("\n");
+  }
+  fs::remove_all(dir);
+}
+
+TEST(ThreeWay, CompareWithSolversDemFemCcxWritesTheThreeWayTable) {
+  const fs::path dir = memdem::testing::scratch_dir("three_way_cli");
+  const std::string model = std::string(MEMDEM_SOURCE_DIR) + "/data/models/bend45_static.json";
+  const auto r = memdem::testing::run_memdem("compare '" + model + "' --solvers dem,fem,ccx --no-plots -o out", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("three-way (C13"), std::string::npos) << r.out;
+  const std::string md = memdem::testing::read_text(dir / "out" / "compare" / "report.md");
+  EXPECT_NE(md.find("## Three-way: DEM, FEM, CalculiX (C13)"), std::string::npos);
+  const json rep = json::parse(memdem::testing::read_text(dir / "out" / "compare" / "report.json"));
+  for (const json& l : rep.at("three_way").at("levels"))
+    for (const char* p : {"dem-fem", "dem-ccx", "fem-ccx"}) EXPECT_LT(l.at("C13").at(p).get<double>(), 2e-3) << p;
+  EXPECT_TRUE(fs::exists(dir / "out" / "ccx" / "model.inp"));  // the deck is kept for the user
+  // a dynamic model cannot go to CalculiX yet: exit 2 naming analysis.type, before anything runs
+  const std::string dyn = std::string(MEMDEM_SOURCE_DIR) + "/data/models/bend45_dynamic.json";
+  const auto d = memdem::testing::run_memdem("compare '" + dyn + "' --solvers dem,fem,ccx --no-plots -o dyn", dir);
+  EXPECT_EQ(d.status, 2) << d.err;
+  EXPECT_NE(d.err.find("analysis.type"), std::string::npos) << d.err;
+  EXPECT_FALSE(fs::exists(dir / "dyn" / "dem"));
+}
