@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "ccx_ref/ccx.h"
@@ -14,12 +15,14 @@ namespace {
 
 std::string at(const std::string& p, std::size_t i) { return p + "[" + std::to_string(i) + "]"; }
 
-/// Full precision for coordinates, loads and constants (the deck is an input of a verification).
+/// Numbers for the deck: CalculiX reads a field of at most 20 characters, so 14 significant digits (sign,
+/// 14 digits, point and a two-digit exponent fill 20; |x| < 1e-99 is written as 0). 1e-14 relative is far below
+/// what the comparison resolves.
 std::string num(double x) {
-  std::ostringstream o;
-  o.precision(17);
-  o << x;
-  return o.str();
+  if (std::abs(x) < 1e-99) return "0";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.14g", x);
+  return b;
 }
 
 void refuse(const model::Model& m, const std::string& path, const std::string& what) {
