@@ -71,7 +71,6 @@ void check_supported(const model::Model& m) {
     if (m.masses[i].inertia.squaredNorm() > 0) refuse(m, at("masses", i) + ".inertia", "nodal rotary inertia");
   if (m.gravity.squaredNorm() > 0) refuse(m, "gravity", "gravity");
   if (!m.member_loads.empty()) refuse(m, "member_loads", "member loads");
-  if (!m.ground_motions.empty()) refuse(m, "ground_motion", "ground motion");
   if (model::has_permanent_loads(m)) refuse(m, "loads", "permanent loads");
   if (m.analysis.fem.displacement_control)
     refuse(m, "analysis.fem.displacement_control", "displacement control");

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <optional>
@@ -355,7 +356,7 @@ int run_cli(int argc, char** argv) {
   std::string cmp_solvers = "dem,fem";
   cmp_cmd->add_option("--solvers", cmp_solvers,
                       "dem,fem (default) or dem,fem,ccx: CalculiX as a third reference on the FEM's mesh (static "
-                      "models; C13 between every pair in report.md)")
+                      "and modal models; C13 between every pair in report.md)")
       ->check(CLI::IsMember({"dem,fem", "fem,dem", "dem,fem,ccx", "dem,ccx,fem", "fem,dem,ccx", "fem,ccx,dem",
                              "ccx,dem,fem", "ccx,fem,dem"}));
   cmp_cmd->add_flag("--no-plots", cmp_no_plots, "skip the matplotlib plots");
@@ -377,11 +378,10 @@ int run_cli(int argc, char** argv) {
     const bool with_ccx = cmp_solvers.find("ccx") != std::string::npos;
     std::optional<model::Model> ccx_model;
     if (with_ccx) {  // refused before anything runs
-      if (m.analysis.type != model::AnalysisType::static_)
+      if (m.analysis.type == model::AnalysisType::dynamic)
         throw InputError(m.source_file, "analysis.type",
-                         "--solvers with ccx compares static analyses only so far (value \"" +
-                             std::string(m.analysis.type == model::AnalysisType::dynamic ? "dynamic" : "modal") +
-                             "\"; expected \"static\")");
+                         "--solvers with ccx compares static and modal analyses only so far (value \"dynamic\"; "
+                         "expected \"static\" or \"modal\")");
       ccx_model = cmp_opts.mode == CompareMode::matched ? matched_fem_model(m) : m;
       ccx_ref::check_supported(*ccx_model);
     }
@@ -390,7 +390,10 @@ int run_cli(int argc, char** argv) {
       report["three_way"] = three_way(m, *ccx_model, cmp_opts.out_dir);
       const std::filesystem::path cdir = cmp_opts.out_dir / "compare";
       model::write_json_atomic(cdir / "report.json", report);
-      model::write_file_atomic(cdir / "report.md", report_markdown(report) + three_way_markdown(report["three_way"]));
+      // appended to the report.md the comparison wrote (static or modal)
+      std::ifstream in(cdir / "report.md");
+      const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      model::write_file_atomic(cdir / "report.md", md + three_way_markdown(report["three_way"]));
     }
     print_compare_summary(report, std::cout);
     if (with_ccx) print_three_way(report["three_way"], std::cout);

@@ -36,12 +36,31 @@ std::string sci(double x) {
 }  // namespace
 
 json three_way(const model::Model& model, const model::Model& ccx_model, const std::filesystem::path& out_dir) {
-  if (model.analysis.type != model::AnalysisType::static_)
+  if (model.analysis.type == model::AnalysisType::dynamic)
     throw InputError(model.source_file, "analysis.type",
-                     "--solvers with ccx compares static analyses only so far (expected \"static\")");
+                     "--solvers with ccx compares static and modal analyses only so far (expected \"static\" or "
+                     "\"modal\")");
   ccx_ref::RunOptions o;
   o.out_dir = out_dir;
   const json sc = ccx_ref::run(ccx_model, o);
+  if (model.analysis.type == model::AnalysisType::modal) {
+    // (C13, modal) the frequencies in ascending order, paired by rank: (f_a - f_b) / f_fem per mode
+    const json fd = read_summary(out_dir / "dem" / "modal" / "summary.json").at("modal").at("frequencies_hz");
+    const json ff = read_summary(out_dir / "fem" / "modal" / "summary.json").at("modal").at("frequencies_hz");
+    const json& fc = sc.at("modal").at("frequencies_hz");
+    json modes = json::array();
+    for (std::size_t k = 0; k < std::min({fd.size(), ff.size(), fc.size()}); ++k) {
+      const double d = fd[k].get<double>(), f = ff[k].get<double>(), c = fc[k].get<double>();
+      modes.push_back({{"mode", k + 1},
+                       {"frequencies_hz", {{"dem", d}, {"fem", f}, {"ccx", c}}},
+                       {"C13", {{"dem-fem", (d - f) / f}, {"dem-ccx", (d - c) / f}, {"fem-ccx", (f - c) / f}}}});
+    }
+    return {{"solvers", {"dem", "fem", "ccx"}},
+            {"metric", "C13 (modal): (f_a - f_b) / f_fem per mode, modes paired by rank (no MAC: CalculiX "
+                       "prints translations only)"},
+            {"ccx", sc.at("ccx")},
+            {"modes", modes}};
+  }
   const json sd = read_summary(out_dir / "dem" / "summary.json");
   const json sf = read_summary(out_dir / "fem" / "summary.json");
   const char* names[3] = {"dem", "fem", "ccx"};
@@ -82,6 +101,21 @@ json three_way(const model::Model& model, const model::Model& ccx_model, const s
 
 std::string three_way_markdown(const json& b) {
   std::ostringstream md;
+  if (b.contains("modes")) {
+    md << "\n## Three-way: DEM, FEM, CalculiX (C13, modal)\n\nCalculiX " << b.at("ccx").value("elements", 0)
+       << " B32R elements. Modes paired by rank; C13 = (f_a - f_b) / f_fem.\n\n| mode | f_dem [Hz] | f_fem [Hz] | "
+          "f_ccx [Hz] | dem-fem | dem-ccx | fem-ccx |\n|---|---|---|---|---|---|---|\n";
+    for (const json& r : b.at("modes")) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "| %d | %.7g | %.7g | %.7g | %s | %s | %s |\n", r.at("mode").get<int>(),
+                    r.at("frequencies_hz").at("dem").get<double>(), r.at("frequencies_hz").at("fem").get<double>(),
+                    r.at("frequencies_hz").at("ccx").get<double>(), sci(r.at("C13").at("dem-fem").get<double>()).c_str(),
+                    sci(r.at("C13").at("dem-ccx").get<double>()).c_str(),
+                    sci(r.at("C13").at("fem-ccx").get<double>()).c_str());
+      md << buf;
+    }
+    return md.str();
+  }
   md << "\n## Three-way: DEM, FEM, CalculiX (C13)\n\nCalculiX " << b.at("ccx").value("version", "") << ", "
      << b.at("ccx").value("element", "") << ", " << b.at("ccx").value("elements", 0)
      << " elements (the FEM's mesh of this comparison; its own section properties and kinematics). C13 = max over "
@@ -109,6 +143,19 @@ std::string three_way_markdown(const json& b) {
 }
 
 void print_three_way(const json& b, std::ostream& os) {
+  if (b.contains("modes")) {
+    os << "three-way modal (C13 = (f_a - f_b) / f_fem), CalculiX " << b.at("ccx").value("elements", 0)
+       << " B32R elements:\n  mode    f_dem [Hz]    f_fem [Hz]    f_ccx [Hz]   dem-fem     dem-ccx     fem-ccx\n";
+    for (const json& r : b.at("modes")) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "  %4d  %12.7g  %12.7g  %12.7g  %10.3e  %10.3e  %10.3e\n", r.at("mode").get<int>(),
+                    r.at("frequencies_hz").at("dem").get<double>(), r.at("frequencies_hz").at("fem").get<double>(),
+                    r.at("frequencies_hz").at("ccx").get<double>(), r.at("C13").at("dem-fem").get<double>(),
+                    r.at("C13").at("dem-ccx").get<double>(), r.at("C13").at("fem-ccx").get<double>());
+      os << buf;
+    }
+    return;
+  }
   os << "three-way (C13 = max station |u_a - u_b| / max |u_fem|), CalculiX " << b.at("ccx").value("elements", 0)
      << " B32R elements:\n  load factor   dem-fem     dem-ccx     fem-ccx\n";
   for (const json& l : b.at("levels")) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -88,4 +89,47 @@ TEST(ThreeWay, CompareWithSolversDemFemCcxWritesTheThreeWayTable) {
   EXPECT_EQ(d.status, 2) << d.err;
   EXPECT_NE(d.err.find("analysis.type"), std::string::npos) << d.err;
   EXPECT_FALSE(fs::exists(dir / "dyn" / "dem"));
+}
+
+TEST(ThreeWay, FrameBendingFrequenciesAgreeWithCalculixAtNuZero) {
+  // The six-storey frame (data/models/frame6_elcentro.json) as a modal analysis, 4 elements per member (FEM:
+  // consistent mass, converged to 1e-4 here), nu = 0 (G = E/2). The sway modes 1, 2, 4, 5 are bending: they agree
+  // to 1e-3. The torsional modes 3 and 6 differ by 1.2 %: CalculiX's expanded square section is stiffer in
+  // torsion than the Saint-Venant J = 0.1406 b^4 both other solvers use; given the polar J = b^4 / 6 the FEM
+  // matches CalculiX in every mode to 1e-3 (doc/verification.md "Issue 15"). With the model's nu = 0.2 the
+  // bending modes differ by 1.4 % (the expanded bricks' Poisson coupling at the joints).
+  const fs::path dir = fs::temp_directory_path() / ("memdem_three_way_frame_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  json doc = memdem::model::read_model_json(fs::path(MEMDEM_SOURCE_DIR) / "data/models/frame6_elcentro.json");
+  doc["analysis"] = {{"type", "modal"}, {"n_modes", 6}};
+  doc["materials"][0] = {{"id", "mat"}, {"E", 4e10}, {"G", 2e10}, {"density", 2500}};
+  doc["discretization"]["fem"] = {{"elements_per_member", 4}, {"mass", "consistent"}};
+  const auto m = memdem::model::model_from_json(doc, "frame6_modal.json", fs::path(MEMDEM_SOURCE_DIR) / "data/models");
+  const json sf = memdem::fem_ref::modal(m, 6, memdem::fem_ref::RunOptions{});
+  const json sc = memdem::ccx_ref::run(m, {dir});
+  const auto& ff = sf.at("modal").at("frequencies_hz");
+  const auto& fc = sc.at("modal").at("frequencies_hz");
+  ASSERT_EQ(fc.size(), 6u);
+  std::printf("frame modes, FEM (consistent, 4 el.) vs CalculiX (4 B32R), nu = 0:");
+  for (std::size_t k = 0; k < 6; ++k) {
+    const double f = ff[k].get<double>(), c = fc[k].get<double>(), e = (c - f) / f;
+    std::printf(" %zu: %.6g / %.6g Hz (%+.2e)", k + 1, f, c, e);
+    if (k == 2 || k == 5)
+      EXPECT_NEAR(e, 0.012, 0.004) << "torsional mode " << k + 1;
+    else
+      EXPECT_LT(std::abs(e), 1e-3) << "bending mode " << k + 1;
+  }
+  std::printf("\n");
+  // the FEM with the polar J of the square 0.3 m sections
+  for (auto& sec : doc["sections"]) sec["J"] = std::pow(0.3, 4) / 6;
+  const auto mp = memdem::model::model_from_json(doc, "frame6_modal.json", fs::path(MEMDEM_SOURCE_DIR) / "data/models");
+  const json sp = memdem::fem_ref::modal(mp, 6, memdem::fem_ref::RunOptions{});
+  std::printf("the same, FEM with the polar J:");
+  for (std::size_t k = 0; k < 6; ++k) {
+    const double f = sp.at("modal").at("frequencies_hz")[k].get<double>(), c = fc[k].get<double>();
+    std::printf(" %+.2e", (c - f) / f);
+    EXPECT_LT(std::abs((c - f) / f), 1e-3) << "mode " << k + 1 << " with the polar J";
+  }
+  std::printf("\n");
+  fs::remove_all(dir);
 }
