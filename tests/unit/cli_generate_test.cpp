@@ -71,3 +71,16 @@ TEST(CliGenerate, BadOptionsAreBadInputAndWriteNothing) {
   EXPECT_EQ(run_memdem("generate no-such-kind -o x.json", dir).status, 2);
   EXPECT_FALSE(fs::exists(dir / "x.json"));
 }
+
+TEST(CliGenerate, GravityOptionWritesThePermanentWeight) {
+  const fs::path dir = scratch_dir("gen_gravity");
+  const auto r = run_memdem("generate frame --gravity 9.81 -o frame.json", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json m = load_json(dir / "frame.json");
+  ASSERT_TRUE(m.contains("gravity"));
+  EXPECT_EQ(m.at("gravity"), nlohmann::json({0.0, 0.0, -9.81}));
+  EXPECT_EQ(run_memdem("validate frame.json", dir).status, 0);
+  // without the option there is no gravity key (the paper's "mass only" setting)
+  ASSERT_EQ(run_memdem("generate frame -o plain.json", dir).status, 0);
+  EXPECT_FALSE(load_json(dir / "plain.json").contains("gravity"));
+}
