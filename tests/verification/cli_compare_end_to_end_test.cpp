@@ -122,6 +122,7 @@ TEST(CompareCli, MatchedStaticCantileverAgreesAndReportsClosedForm) {
     expect_png(dir / "out" / "compare" / "static_tip.png");
     expect_png(dir / "out" / "compare" / "deformed.png");
     EXPECT_TRUE(fs::exists(dir / "out" / "compare" / "static_tip.svg"));
+    expect_png(dir / "out" / "compare" / "member_diagram.png");  // C11: N and M along the member line
   } else {
     GTEST_LOG_(WARNING) << "matplotlib missing: plot files not checked";
   }
