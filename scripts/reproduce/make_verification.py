@@ -671,8 +671,20 @@ def fem_time_steps(out, doc):
     w("")
 
 
+def preserved_feature_sections(docpath):
+    """The feature-verification sections of the existing record ("## Issue N: ...", from the first to the end),
+    written by the sessions that built each feature from their tests' output; the generator keeps them after
+    the discussion instead of wiping them (they are not runs of this script)."""
+    if not os.path.exists(docpath):
+        return ""
+    text = open(docpath).read()
+    i = text.find("\n## Issue ")
+    return text[i + 1:] if i >= 0 else ""
+
+
 def main(out, docpath, img):
     os.makedirs(img, exist_ok=True)
+    features = preserved_feature_sections(docpath)
     doc, golden = [], []
     head = subprocess.run(["git", "-C", ROOT, "log", "-1", "--format=%h %ci"], capture_output=True, text=True).stdout.strip()
     doc.append("# Verification record: Qi & Ye (2017) section 4 reproduced with both solvers\n")
@@ -706,6 +718,8 @@ def main(out, docpath, img):
                    "(also in `results/reproduce/timings.csv`).\n" % (tot, tot / 60))
     if os.path.exists(notes):
         doc.append(open(notes).read())
+    if features:
+        doc.append(features.rstrip("\n"))
     with open(docpath, "w") as f:
         f.write("\n".join(doc) + "\n")
     with open(os.path.join(out, "golden.txt"), "w") as f:
