@@ -2,6 +2,7 @@
 
 #include "compare/three_way.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -25,6 +26,18 @@ json read_summary(const std::filesystem::path& file) {
 Eigen::Vector3d displacement(const json& level, const std::string& station) {
   const json& u = level.at("stations").at(station).at("displacement");
   return {u[0].get<double>(), u[1].get<double>(), u[2].get<double>()};
+}
+
+/// A row's C13 of the pairs dem-fem, dem-ccx, fem-ccx.
+std::array<double, 3> pair_values(const json& row) {
+  const json& c = row.at("C13");
+  return {c.at("dem-fem").get<double>(), c.at("dem-ccx").get<double>(), c.at("fem-ccx").get<double>()};
+}
+
+/// A modal row's frequencies of dem, fem, ccx [Hz].
+std::array<double, 3> frequencies(const json& row) {
+  const json& f = row.at("frequencies_hz");
+  return {f.at("dem").get<double>(), f.at("fem").get<double>(), f.at("ccx").get<double>()};
 }
 
 std::string sci(double x) {
@@ -106,12 +119,11 @@ std::string three_way_markdown(const json& b) {
        << " B32R elements. Modes paired by rank; C13 = (f_a - f_b) / f_fem.\n\n| mode | f_dem [Hz] | f_fem [Hz] | "
           "f_ccx [Hz] | dem-fem | dem-ccx | fem-ccx |\n|---|---|---|---|---|---|---|\n";
     for (const json& r : b.at("modes")) {
+      const auto f = frequencies(r);
+      const auto c = pair_values(r);
       char buf[200];
-      std::snprintf(buf, sizeof buf, "| %d | %.7g | %.7g | %.7g | %s | %s | %s |\n", r.at("mode").get<int>(),
-                    r.at("frequencies_hz").at("dem").get<double>(), r.at("frequencies_hz").at("fem").get<double>(),
-                    r.at("frequencies_hz").at("ccx").get<double>(), sci(r.at("C13").at("dem-fem").get<double>()).c_str(),
-                    sci(r.at("C13").at("dem-ccx").get<double>()).c_str(),
-                    sci(r.at("C13").at("fem-ccx").get<double>()).c_str());
+      std::snprintf(buf, sizeof buf, "| %d | %.7g | %.7g | %.7g | %s | %s | %s |\n", r.at("mode").get<int>(), f[0],
+                    f[1], f[2], sci(c[0]).c_str(), sci(c[1]).c_str(), sci(c[2]).c_str());
       md << buf;
     }
     return md.str();
@@ -121,10 +133,11 @@ std::string three_way_markdown(const json& b) {
      << " elements (the FEM's mesh of this comparison; its own section properties and kinematics). C13 = max over "
         "stations |u_a - u_b| / max over stations |u_fem|.\n\n| load factor | dem-fem | dem-ccx | fem-ccx |\n"
         "|---|---|---|---|\n";
-  for (const json& l : b.at("levels"))
-    md << "| " << l.at("load_factor").get<double>() << " | " << sci(l.at("C13").at("dem-fem").get<double>()) << " | "
-       << sci(l.at("C13").at("dem-ccx").get<double>()) << " | " << sci(l.at("C13").at("fem-ccx").get<double>())
+  for (const json& l : b.at("levels")) {
+    const auto c = pair_values(l);
+    md << "| " << l.at("load_factor").get<double>() << " | " << sci(c[0]) << " | " << sci(c[1]) << " | " << sci(c[2])
        << " |\n";
+  }
   const json& last = b.at("levels").back();
   md << "\nStations at load factor " << last.at("load_factor").get<double>()
      << " [m]:\n\n| station | DEM | FEM | CalculiX |\n|---|---|---|---|\n";
@@ -147,11 +160,11 @@ void print_three_way(const json& b, std::ostream& os) {
     os << "three-way modal (C13 = (f_a - f_b) / f_fem), CalculiX " << b.at("ccx").value("elements", 0)
        << " B32R elements:\n  mode    f_dem [Hz]    f_fem [Hz]    f_ccx [Hz]   dem-fem     dem-ccx     fem-ccx\n";
     for (const json& r : b.at("modes")) {
+      const auto f = frequencies(r);
+      const auto c = pair_values(r);
       char buf[200];
       std::snprintf(buf, sizeof buf, "  %4d  %12.7g  %12.7g  %12.7g  %10.3e  %10.3e  %10.3e\n", r.at("mode").get<int>(),
-                    r.at("frequencies_hz").at("dem").get<double>(), r.at("frequencies_hz").at("fem").get<double>(),
-                    r.at("frequencies_hz").at("ccx").get<double>(), r.at("C13").at("dem-fem").get<double>(),
-                    r.at("C13").at("dem-ccx").get<double>(), r.at("C13").at("fem-ccx").get<double>());
+                    f[0], f[1], f[2], c[0], c[1], c[2]);
       os << buf;
     }
     return;
@@ -159,10 +172,10 @@ void print_three_way(const json& b, std::ostream& os) {
   os << "three-way (C13 = max station |u_a - u_b| / max |u_fem|), CalculiX " << b.at("ccx").value("elements", 0)
      << " B32R elements:\n  load factor   dem-fem     dem-ccx     fem-ccx\n";
   for (const json& l : b.at("levels")) {
+    const auto c = pair_values(l);
     char buf[128];
-    std::snprintf(buf, sizeof buf, "  %11g   %.3e   %.3e   %.3e\n", l.at("load_factor").get<double>(),
-                  l.at("C13").at("dem-fem").get<double>(), l.at("C13").at("dem-ccx").get<double>(),
-                  l.at("C13").at("fem-ccx").get<double>());
+    std::snprintf(buf, sizeof buf, "  %11g   %.3e   %.3e   %.3e\n", l.at("load_factor").get<double>(), c[0], c[1],
+                  c[2]);
     os << buf;
   }
 }

@@ -14,6 +14,7 @@
 #include "dem/dem.h"
 #include "fem_ref/fem.h"
 #include "verification/release_models.h"
+#include "verification/run_solvers.h"
 
 namespace {
 
@@ -31,13 +32,7 @@ std::filesystem::path scratch(const std::string& tag) {
 double dem_fem_difference(const json& doc, const std::vector<std::string>& stations, const std::string& tag) {
   const auto m = release_test::build(doc);
   const auto dir = scratch(tag);
-  memdem::dem::RunOptions od;
-  od.out_dir = dir;
-  od.threads = 1;
-  const json sd = memdem::dem::run(m, od);
-  memdem::fem_ref::RunOptions of;
-  of.out_dir = dir;
-  const json sf = memdem::fem_ref::run(m, of);
+  const auto [sd, sf] = memdem::testing::run_dem_and_fem(m, dir);
   std::filesystem::remove_all(dir);
   double dmax = 0, scale = 0;
   for (const auto& st : stations) {

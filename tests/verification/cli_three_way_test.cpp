@@ -16,6 +16,7 @@
 #include "fem_ref/fem.h"
 #include "model/reader.h"
 #include "unit/cli_test_util.h"
+#include "verification/run_solvers.h"
 
 namespace {
 
@@ -38,13 +39,7 @@ TEST(ThreeWay, BendAgreesBetweenDemFemAndCalculix) {
   const fs::path dir = fs::temp_directory_path() / ("memdem_three_way_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const auto m = memdem::model::load_model(fs::path(MEMDEM_SOURCE_DIR) / "data/models/bend45_static.json");
-  memdem::dem::RunOptions od;
-  od.out_dir = dir;
-  od.threads = 1;
-  const json sd = memdem::dem::run(m, od);
-  memdem::fem_ref::RunOptions of;
-  of.out_dir = dir;
-  const json sf = memdem::fem_ref::run(m, of);
+  const auto [sd, sf] = memdem::testing::run_dem_and_fem(m, dir);
   const json sc = memdem::ccx_ref::run(m, {dir});
   const char* names[3] = {"dem", "fem", "ccx"};
   for (std::size_t k = 0; k < 3; ++k) {
